@@ -1,0 +1,39 @@
+# Two entry points for a fresh Debian machine (as root):
+#   make demo   set everything up, then run the main job
+#   make test   set everything up, then run every test (Python + plunit)
+SHELL := /bin/bash
+PY ?= python3
+VENV := .venv
+BIN := $(VENV)/bin
+
+.PHONY: setup system venv demo test bench lint clean
+
+setup: system venv
+
+system:
+	@command -v swipl >/dev/null && command -v dot >/dev/null || { \
+	    echo "installing swi-prolog-nox and graphviz with apt"; \
+	    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq swi-prolog-nox graphviz; }
+
+venv: $(BIN)/crs
+
+$(BIN)/crs: pyproject.toml
+	test -x $(BIN)/python || $(PY) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+	$(BIN)/pip install -q -e '.[dev]'
+	touch $(BIN)/crs
+
+demo: setup
+	$(BIN)/crs demo
+
+test: setup
+	$(BIN)/python -m pytest -q
+
+bench: setup
+	$(BIN)/crs bench sim
+
+lint: setup
+	$(BIN)/python -m mypy crs_py sim/crs_sim
+
+clean:
+	rm -rf $(VENV) build *.egg-info

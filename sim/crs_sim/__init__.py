@@ -1,0 +1,1 @@
+"""crs_sim: the simulated world (PyBullet) and the robot library backends."""
