@@ -1,0 +1,77 @@
+"""One record per control tick, and the run result that carries them.
+
+Frames: T is the task frame (x = d1, z = d2 = hole axis out of the hole),
+W the world, Tool the tool (shaft bottom centre). Units SI.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+
+@dataclass
+class TickRecord:
+    """What happened in one control tick.
+
+    Attributes:
+        t_s: Simulated time at the end of the tick, s.
+        p_TTool_T: Measured tool position in T, m (x, y, z).
+        F_Tool_T: Measured wrench on the tool in T (fx, fy, fz, tx, ty, tz), N and N m.
+        qualitative: Per ``"direction/quantity"`` key, ``more``/``suit``/``less``.
+        commands: Per direction (``"d1"``...), ``{"mode", "output", "speed"}``.
+        process: Name of the control skill (or controller phase) driving the tick.
+        states: Per direction, the automaton state (e.g. ``"[l,s]"``), if any.
+    """
+
+    t_s: float
+    p_TTool_T: tuple[float, float, float]
+    F_Tool_T: tuple[float, float, float, float, float, float]
+    qualitative: dict[str, str] = field(default_factory=dict)
+    commands: dict[str, dict[str, Any]] = field(default_factory=dict)
+    process: str = ""
+    states: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass
+class Step:
+    """One executed process (control skill) of a run, for the timeline."""
+
+    process: str
+    final: str
+    t_start_s: float
+    t_end_s: float
+
+
+@dataclass
+class RunResult:
+    """The outcome of one run, judged from the world's ground truth.
+
+    Attributes:
+        success: True when the shaft bottom reached the hole bottom within tolerance.
+        reason: Why the run ended (``"inserted"``, ``"force_limit"``, ``"timeout"``...).
+        sim_time_s: Simulated time used, s.
+        peak_force_n: Largest measured contact force magnitude, N.
+        insertion_depth_mm: Ground-truth depth of the shaft bottom below the hole mouth.
+        steps: Executed processes in order.
+        trace: Per-tick records (may be empty when tracing is off).
+    """
+
+    success: bool
+    reason: str
+    sim_time_s: float
+    peak_force_n: float
+    insertion_depth_mm: float
+    steps: list[Step] = field(default_factory=list)
+    trace: list[TickRecord] = field(default_factory=list)
+
+    def summary(self) -> dict[str, Any]:
+        """The JSON-ready summary (no per-tick trace)."""
+        return {
+            "success": self.success,
+            "reason": self.reason,
+            "sim_time_s": round(self.sim_time_s, 6),
+            "peak_force_n": round(self.peak_force_n, 4),
+            "insertion_depth_mm": round(self.insertion_depth_mm, 4),
+            "steps": [vars(s) for s in self.steps],
+        }
