@@ -80,9 +80,9 @@ def plot_run(result: RunResult, path: str | Path, *, title: str = "",
                            color="0.85" if k % 2 == 0 else "0.95", zorder=0)
                 ax.axvline(step.t_start_s, color="0.5", linewidth=0.5, zorder=1)
             label = step.process + (f"\n-> {step.final}" if step.final else "")
-            ax_p.text((step.t_start_s + step.t_end_s) / 2.0, 1.0, label,
+            ax_p.text((step.t_start_s + step.t_end_s) / 2.0, 1.01 + 0.09 * (k % 2), label,
                       transform=ax_p.get_xaxis_transform(), ha="center", va="bottom",
-                      fontsize=6, rotation=0, clip_on=False)
+                      fontsize=6.5, clip_on=False)
         ax_p.set_ylabel("tool position in T [mm]")
         ax_f.set_ylabel("contact force on tool in T [N]")
         ax_f.set_xlabel("simulated time [s]")
@@ -92,8 +92,8 @@ def plot_run(result: RunResult, path: str | Path, *, title: str = "",
             title = (f"{'success' if result.success else 'failure'} ({result.reason}), "
                      f"peak {result.peak_force_n:.1f} N, "
                      f"depth {result.insertion_depth_mm:.2f} mm")
-        fig.suptitle(title, fontsize=9, y=0.995)
-        fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.94))
+        fig.suptitle(title, fontsize=9, y=0.99)
+        fig.tight_layout(rect=(0.0, 0.0, 1.0, 0.97))
         try:
             fig.savefig(str(path), format="png")
         except OSError as exc:
