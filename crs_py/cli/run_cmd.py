@@ -1,10 +1,232 @@
-"""`crs` subcommand module (placeholder until its issue lands)."""
+"""``crs run TASK``: run one assembly task on the simulated arm.
+
+Usage::
+
+    crs run peg_in_hole [--controller scripted] [--set key=value ...]
+        [--scenario FILE] [--seed N] [--time-limit S] [--json] [--out DIR] [--gui]
+
+The scenario is built from the defaults (:class:`crs_py.scenario.Scenario`),
+then the ``--scenario`` file, then each ``--set`` in order, then ``--seed``.
+``--json`` prints one JSON object (the run summary plus task, controller and
+scenario); otherwise a readable summary. ``--out DIR`` writes ``trace.jsonl``,
+``plot.png``, ``final.png``, ``run.gif``, ``summary.json`` and ``scenario.toml``.
+Exit status: 0 the task succeeded, 1 it ran and failed, 2 bad input.
+"""
 
 from __future__ import annotations
 
 import argparse
-from typing import Any
+import json
+import math
+import sys
+from pathlib import Path
+from typing import Any, Callable, Protocol
+
+from crs_py.errors import InputError
+from crs_py.scenario import Scenario
+from crs_py.trace import RunResult, TickRecord
+
+#: Tasks ``crs run`` knows.
+TASKS: tuple[str, ...] = ("peg_in_hole",)
+
+#: Observer called every control tick as ``observer(world, tick_record)``.
+Observer = Callable[[Any, TickRecord], None]
+
+
+class Controller(Protocol):
+    """How ``crs run`` starts a controller on a scenario."""
+
+    def __call__(self, scenario: Scenario, *, trace: bool, observer: Observer | None,
+                 gui: bool, time_limit_s: float) -> RunResult: ...
+
+
+def _scripted(scenario: Scenario, *, trace: bool, observer: Observer | None,
+              gui: bool, time_limit_s: float) -> RunResult:
+    """The baseline scripted controller (no skill base)."""
+    from crs_py.scripted import run_scripted
+
+    return run_scripted(scenario, trace=trace, observer=observer, gui=gui,
+                        time_limit_s=time_limit_s)
+
+
+#: Controller name -> runner. Add the Prolog-driven ``crs`` controller here.
+CONTROLLERS: dict[str, Controller] = {"scripted": _scripted}
+
+#: The controller used when ``--controller`` is not given.
+DEFAULT_CONTROLLER = "scripted"
+
+#: Most frames in ``run.gif``, and its picture size (width, height), pixels.
+GIF_MAX_FRAMES = 80
+GIF_SIZE = (320, 240)
+#: ``final.png`` picture size (width, height), pixels.
+FINAL_SIZE = (640, 480)
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
-    """Register this subcommand (none yet)."""
+    """Register ``crs run``."""
+    parser = sub.add_parser(
+        "run", help="run an assembly task on the simulated arm",
+        description="Run an assembly task on the simulated arm. Exit status: "
+                    "0 success, 1 the task ran and failed, 2 bad input.")
+    parser.add_argument("task", help=f"task to run ({', '.join(TASKS)})")
+    parser.add_argument("--controller", choices=sorted(CONTROLLERS), default=DEFAULT_CONTROLLER,
+                        help=f"controller that drives the arm (default {DEFAULT_CONTROLLER})")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="set a scenario parameter (tuples as a,b,c); repeatable; "
+                             "see docs/scenarios.md")
+    parser.add_argument("--scenario", metavar="FILE",
+                        help="scenario file (TOML, or JSON by extension .json)")
+    parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
+    parser.add_argument("--time-limit", dest="time_limit_s", type=float, default=20.0,
+                        metavar="S", help="simulated time limit, s (default 20)")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--out", metavar="DIR",
+                        help="write trace.jsonl, plot.png, final.png, run.gif there")
+    parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
+    parser.set_defaults(func=run)
+
+
+def build_scenario(args: argparse.Namespace) -> Scenario:
+    """The scenario of ``args``: defaults, then file, then ``--set``, then ``--seed``.
+
+    Raises:
+        InputError: a bad file, key or value (the message names it).
+    """
+    scenario = Scenario()
+    if args.scenario:
+        scenario = Scenario.from_file(args.scenario, scenario)
+    pairs = list(args.overrides)
+    if args.seed is not None:
+        pairs.append(f"seed={args.seed}")
+    return Scenario.from_overrides(pairs, scenario)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the task of ``args``; returns the exit status (0 ok, 1 failed)."""
+    if args.task not in TASKS:
+        raise InputError(f"unknown task {args.task!r} (known: {', '.join(TASKS)})")
+    if not (math.isfinite(args.time_limit_s) and args.time_limit_s > 0.0):
+        raise InputError(f"--time-limit must be a positive number of seconds, "
+                         f"got {args.time_limit_s!r}")
+    scenario = build_scenario(args)
+    out_dir = _prepare_out(args.out) if args.out else None
+    controller = CONTROLLERS[args.controller]
+
+    recorder = None
+    observer: Observer | None = None
+    if out_dir is not None:
+        from crs_sim.render import FrameRecorder
+
+        ticks_in_limit = args.time_limit_s * scenario.control_hz
+        every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
+        recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
+        observer = _FinalFrameObserver(recorder)
+
+    result = controller(scenario, trace=out_dir is not None, observer=observer,
+                        gui=args.gui, time_limit_s=args.time_limit_s)
+
+    report = {"task": args.task, "controller": args.controller, **result.summary(),
+              "scenario": scenario.to_dict()}
+    if out_dir is not None and isinstance(observer, _FinalFrameObserver):
+        _write_artefacts(out_dir, scenario, result, report, observer)
+    if args.json:
+        print(json.dumps(report, sort_keys=False))
+    else:
+        print(_readable(report, out_dir))
+    sys.stdout.flush()
+    return 0 if result.success else 1
+
+
+class _FinalFrameObserver:
+    """Feeds the GIF recorder every tick and keeps the newest picture-worthy state.
+
+    The final picture must show the state after the last tick, but the world
+    may be closed once the controller returns. So this observer renders the
+    newest tick's picture lazily: it remembers the world, and after the run
+    renders it if the world is still connected, else falls back to the newest
+    GIF frame.
+    """
+
+    def __init__(self, recorder: Any) -> None:
+        self.recorder = recorder
+        self.world: Any = None
+
+    def __call__(self, world: Any, tick: TickRecord) -> None:
+        self.world = world
+        self.recorder(world, tick)
+
+    def final_frame(self, size: tuple[int, int]) -> Any:
+        """RGB picture of the final state (None when nothing was observed)."""
+        import pybullet as p
+
+        from crs_sim.render import render_rgb
+
+        if self.world is not None and p.isConnected(physicsClientId=self.world.client):
+            return render_rgb(self.world.client, self.world.X_WT, size, self.recorder.camera)
+        return self.recorder.frames[-1] if self.recorder.frames else None
+
+    def finish(self) -> None:
+        """Add the final state as the GIF's last frame when the world is still open."""
+        import pybullet as p
+
+        if self.world is not None and p.isConnected(physicsClientId=self.world.client):
+            if (self.recorder.ticks - 1) % self.recorder.every != 0:
+                self.recorder.capture(self.world)
+
+
+def _prepare_out(path: str) -> Path:
+    """Create the output directory (parents too).
+
+    Raises:
+        InputError: it exists as a file or cannot be created.
+    """
+    out = Path(path)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        raise InputError(f"--out {path}: not a directory") from None
+    except OSError as exc:
+        raise InputError(f"--out {path}: cannot create directory: {exc.strerror or exc}") from None
+    return out
+
+
+def _write_artefacts(out: Path, scenario: Scenario, result: RunResult,
+                     report: dict[str, Any], observer: _FinalFrameObserver) -> None:
+    """Write every ``--out`` file."""
+    from crs_py.plot import plot_run
+    from crs_py.tracefile import write_trace
+    from crs_sim.render import save_gif, save_png
+
+    write_trace(out / "trace.jsonl", result.trace)
+    (out / "summary.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    (out / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
+    if result.trace:
+        plot_run(result, out / "plot.png", force_limit_n=scenario.force_limit_n)
+    observer.finish()
+    final = observer.final_frame(FINAL_SIZE)
+    if final is not None:
+        save_png(final, out / "final.png")
+    frames = observer.recorder.frames
+    if frames:
+        save_gif(frames, out / "run.gif", observer.recorder.frame_ms(scenario.control_hz))
+
+
+def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
+    """The human summary of a run."""
+    lines = [
+        f"{report['task']} ({report['controller']} controller): "
+        f"{'SUCCESS' if report['success'] else 'FAILED'} ({report['reason']})",
+        f"  simulated time  {report['sim_time_s']:.3f} s",
+        f"  peak force      {report['peak_force_n']:.2f} N",
+        f"  insertion depth {report['insertion_depth_mm']:.3f} mm",
+    ]
+    steps = report.get("steps") or []
+    if steps:
+        lines.append("  steps:")
+        for s in steps:
+            final = f" -> {s['final']}" if s.get("final") else ""
+            lines.append(f"    {s['t_start_s']:7.3f}-{s['t_end_s']:7.3f} s  {s['process']}{final}")
+    if out_dir is not None:
+        lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, plot.png, final.png, run.gif)")
+    return "\n".join(lines)
