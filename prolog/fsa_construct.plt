@@ -405,7 +405,9 @@ test(force_equals_position,
            )).
 
 test(naive_belief_subsets_fail,
-     [error(domain_error(deterministic_output, outputs(_, more, [down, hold])))]) :-
+     [ error(domain_error(deterministic_output,
+                          outputs(_, more, [down, hold])))
+     ]) :-
     % Without the maybe(Q) hypotheses (a contradicted belief goes to all
     % three beliefs), the start {m,s,l} reading `more` mixes the output
     % of belief(m) (down) with that of a lost belief (hold).
