@@ -1,0 +1,650 @@
+:- module(skill_lang,
+          [ op(1200, xfx, :=>),
+            op(550, xfy, >>),
+            reduce/2,
+            reduce_depth_limit/1,
+            process_plan/2,
+            process_kind/2,
+            skill_rule/4,
+            control_skill_def/6,
+            control_skill_where/3,
+            skill_goal_def/2,
+            skill_target_def/4,
+            adjustment_skills/1,
+            check_direction/1,
+            check_mode/1,
+            check_state_set/1,
+            direction/1,
+            state_in_set/2,
+            flatten_op/3
+          ]).
+
+/** <module> The skill language: CRS reduction rules and their store
+
+A skill file is Prolog text with these terms (all stored by
+term_expansion/2 into a multifile/dynamic store that remembers the file
+and line of each term; nothing is added to the loading module):
+
+  - `Head :=> Body.` a reduction rule. Body is a process, a concatenation
+    `A >> B` (serial processes) or a product `A * B` (parallel processes);
+    `*` (400) binds tighter than `>>` (550).
+  - `control_skill(Head, Mode, Initial, Success, Fail).` declares that the
+    rule for Head (a product of one position and one force primitive in
+    one direction) is a control skill: Mode `position` or `force` (which
+    primitive drives the robot), and three sets of `[Force, Position]`
+    states.
+  - `skill_goal(Head, Alternatives).` the goal of a skill: a list of
+    alternatives, each a list `Dir-Set` (all must hold); Set is a list of
+    states or `initial(CS)`, `success(CS)`, `fail(CS)` of a control skill
+    CS. Default: every direction of the skill's last stage in its success.
+  - `skill_target(Head, Dir, Landmark, ForceLevel).` which landmark and
+    force level of the knowledge base give the ranges in Dir.
+  - `adjustment_skill(CS).` a control skill the executor may run alone in
+    one failed direction (tried in the order declared).
+
+A rule whose head name/arity is already defined by another file raises
+`permission_error(modify, skill, Name/Arity)`; so does a rule for a
+primitive. Errors are raised during loading and reported by the loader
+with file and line.
+*/
+
+:- use_module(library(error)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(fsa).
+
+:- multifile
+    rule_decl/4,
+    cs_decl/7,
+    goal_decl/4,
+    target_decl/6,
+    adjust_decl/3.
+:- dynamic
+    rule_decl/4,
+    cs_decl/7,
+    goal_decl/4,
+    target_decl/6,
+    adjust_decl/3.
+
+%!  rule_decl(?Head, ?Body, ?File, ?Line) is nondet.
+%
+%   Stored reduction rule `Head :=> Body` from File at Line.
+
+%!  cs_decl(?Head, ?Mode, ?Initial, ?Success, ?Fail, ?File, ?Line) is nondet.
+%
+%   Stored control-skill declaration.
+
+%!  goal_decl(?Head, ?Goal, ?File, ?Line) is nondet.
+%
+%   Stored skill goal declaration.
+
+%!  target_decl(?Head, ?Dir, ?Landmark, ?ForceLevel, ?File, ?Line) is nondet.
+%
+%   Stored skill target declaration.
+
+%!  adjust_decl(?ControlSkill, ?File, ?Line) is nondet.
+%
+%   Stored adjustment control skill.
+
+%!  reduce_depth_limit(-Depth) is det.
+%
+%   Rule applications along one branch beyond which a reduction is taken
+%   to loop.
+
+reduce_depth_limit(64).
+
+                 /*******************************
+                 *        TERM EXPANSION        *
+                 *******************************/
+
+
+%!  skill_term(@Term) is semidet.
+%
+%   True if Term is one of the skill-file terms this module stores.
+
+skill_term((_ :=> _)).
+skill_term(control_skill(_, _, _, _, _)).
+skill_term(skill_goal(_, _)).
+skill_term(skill_target(_, _, _, _)).
+skill_term(adjustment_skill(_)).
+
+%!  expand_skill_term(+Term, +File, +Line, -Clause) is det.
+%
+%   Validate Term and turn it into a clause of the store. Throws on bad
+%   input or a clash with another file's definition.
+
+expand_skill_term((Head :=> Body), File, Line, skill_lang:rule_decl(Head, Body, File, Line)) :-
+    must_be(callable, Head),
+    must_be(nonvar, Body),
+    check_not_primitive(Head),
+    functor(Head, Name, Arity),
+    check_no_clash(rule, Name/Arity, File).
+expand_skill_term(control_skill(Head, Mode, I, S, F), File, Line,
+                  skill_lang:cs_decl(Head, Mode, I, S, F, File, Line)) :-
+    must_be(callable, Head),
+    check_not_primitive(Head),
+    check_mode(Mode),
+    maplist(check_state_set, [I, S, F]),
+    functor(Head, Name, Arity),
+    check_no_clash(control_skill, Name/Arity, File).
+expand_skill_term(skill_goal(Head, Goal), File, Line,
+                  skill_lang:goal_decl(Head, Goal, File, Line)) :-
+    must_be(callable, Head),
+    check_goal_spec(Goal),
+    functor(Head, Name, Arity),
+    check_no_clash(goal, Name/Arity, File).
+expand_skill_term(skill_target(Head, Dir, Landmark, Level), File, Line,
+                  skill_lang:target_decl(Head, Dir, Landmark, Level, File, Line)) :-
+    must_be(callable, Head),
+    must_be(atom, Landmark),
+    must_be(atom, Level),
+    (   var(Dir)
+    ->  true
+    ;   check_direction(Dir)
+    ).
+expand_skill_term(adjustment_skill(CS), File, Line,
+                  skill_lang:adjust_decl(CS, File, Line)) :-
+    must_be(callable, CS).
+
+%!  check_no_clash(+What, +Name/Arity, +File) is det.
+%
+%   Throw `permission_error(modify, skill, Name/Arity)` if another file
+%   already defines Name/Arity in the store part What.
+
+check_no_clash(What, Name/Arity, File) :-
+    functor(Head, Name, Arity),
+    (   stored(What, Head, File2, Line2),
+        File2 \== File
+    ->  format(atom(Msg), '~w ~w already defined at ~w:~w', [What, Name/Arity, File2, Line2]),
+        throw(error(permission_error(modify, skill, Name/Arity), context(skill_lang:(:=>)/2, Msg)))
+    ;   true
+    ).
+
+stored(rule, Head, File, Line) :-
+    rule_decl(Head, _, File, Line).
+stored(control_skill, Head, File, Line) :-
+    cs_decl(Head, _, _, _, _, File, Line).
+stored(goal, Head, File, Line) :-
+    goal_decl(Head, _, File, Line).
+
+%!  check_not_primitive(+Head) is det.
+%
+%   Throw `permission_error(modify, primitive, Name/1)` if Head names a
+%   built-in control primitive.
+
+check_not_primitive(Head) :-
+    functor(Head, Name, Arity),
+    (   primitive(Name, _, _)
+    ->  throw(error(permission_error(modify, primitive, Name/Arity),
+                    context(skill_lang:(:=>)/2, 'control primitives are built in')))
+    ;   true
+    ).
+
+                 /*******************************
+                 *          VALIDATION          *
+                 *******************************/
+
+%!  direction(?Dir) is nondet.
+%
+%   Dir is a task-frame direction: d1 (x), d2 (z, hole axis) or d3 (y).
+
+direction(d1).
+direction(d2).
+direction(d3).
+
+%!  check_direction(@Dir) is det.
+%
+%   Throw unless Dir is d1, d2 or d3.
+
+check_direction(Dir) :-
+    must_be(atom, Dir),
+    (   direction(Dir)
+    ->  true
+    ;   domain_error(direction, Dir)
+    ).
+
+%!  check_mode(@Mode) is det.
+%
+%   Throw `domain_error(control_mode, Mode)` unless Mode is position|force.
+
+check_mode(Mode) :-
+    must_be(atom, Mode),
+    (   memberchk(Mode, [position, force])
+    ->  true
+    ;   domain_error(control_mode, Mode)
+    ).
+
+%!  check_state_set(@Set) is det.
+%
+%   Throw `domain_error(state_set, Set)` unless Set is a list of
+%   `[F,P]` with F and P among m, s, l.
+
+check_state_set(Set) :-
+    (   is_list(Set),
+        maplist(known_pair, Set)
+    ->  true
+    ;   domain_error(state_set, Set)
+    ).
+
+known_pair(Pair) :-
+    nonvar(Pair),
+    Pair = [F,P],
+    atom(F), atom(P),
+    memberchk(F, [m,s,l]),
+    memberchk(P, [m,s,l]).
+
+%!  check_goal_spec(@Goal) is det.
+%
+%   Throw `domain_error(skill_goal, Goal)` unless Goal is a list of
+%   alternatives, each a list of `Dir-Set`.
+
+check_goal_spec(Goal) :-
+    (   is_list(Goal),
+        Goal \== [],
+        maplist(goal_alternative, Goal)
+    ->  true
+    ;   domain_error(skill_goal, Goal)
+    ).
+
+goal_alternative(Alt) :-
+    is_list(Alt),
+    Alt \== [],
+    maplist(goal_item, Alt).
+
+goal_item(Item) :-
+    nonvar(Item),
+    Item = _-Spec,
+    nonvar(Spec),
+    (   is_list(Spec)
+    ->  maplist(known_pair, Spec)
+    ;   Spec =.. [Which, CS],
+        memberchk(Which, [initial, success, fail]),
+        callable(CS)
+    ).
+
+%!  state_in_set(+State, +Set) is semidet.
+%
+%   True if State (an `[F,P]`) is a member of Set.
+
+state_in_set(State, Set) :-
+    memberchk(State, Set).
+
+                 /*******************************
+                 *            LOOKUP            *
+                 *******************************/
+
+%!  skill_rule(?Head, ?Body, ?File, ?Line) is nondet.
+%
+%   A stored reduction rule.
+
+skill_rule(Head, Body, File, Line) :-
+    rule_decl(Head, Body, File, Line).
+
+%!  control_skill_def(+CS, -Mode, -Initial, -Success, -Fail, -Prims) is semidet.
+%
+%   CS is a declared control skill whose rule reduces to one position and
+%   one force primitive in the same direction; Prims is
+%   `prims(PosPrim, ForcePrim)`. Fails if CS is not declared a control
+%   skill; throws `domain_error(control_skill_product, Body)` if its rule
+%   is not such a product, `existence_error(skill, CS)` if it has no rule.
+
+control_skill_def(CS, Mode, Initial, Success, Fail, prims(Pos, Force)) :-
+    once(cs_decl(CS, Mode, Initial, Success, Fail, _, _)),
+    (   once(rule_decl(CS, Body, _, _))
+    ->  true
+    ;   existence_error(skill, CS)
+    ),
+    (   primitive_pair(Body, Pos, Force, _Dir)
+    ->  true
+    ;   domain_error(control_skill_product, Body)
+    ).
+
+%!  control_skill_where(+CS, -Dir, -Where) is det.
+%
+%   Dir is the direction of control skill CS (from its primitives) and
+%   Where `File:Line` of its rule.
+
+control_skill_where(CS, Dir, File:Line) :-
+    once(rule_decl(CS, Body, File, Line)),
+    primitive_pair(Body, _, _, Dir).
+
+primitive_pair(A * B, Pos, Force, Dir) :-
+    prim_call(A, QA, PA, DA),
+    prim_call(B, QB, PB, DB),
+    DA == DB,
+    Dir = DA,
+    (   QA == position, QB == force
+    ->  Pos = PA, Force = PB
+    ;   QA == force, QB == position
+    ->  Pos = PB, Force = PA
+    ).
+
+prim_call(Call, Quantity, Prim, Dir) :-
+    compound(Call),
+    Call =.. [Prim, Dir],
+    primitive(Prim, Quantity, _).
+
+%!  skill_goal_def(+Skill, -Goal) is semidet.
+%
+%   The declared goal of Skill, with set specs resolved to state lists:
+%   a list of alternatives, each a list `Dir-States`.
+
+skill_goal_def(Skill, Goal) :-
+    once(goal_decl(Skill, Spec, _, _)),
+    maplist(resolve_alternative, Spec, Goal).
+
+resolve_alternative(Alt, Resolved) :-
+    maplist(resolve_item, Alt, Resolved).
+
+resolve_item(Dir-Spec, Dir-States) :-
+    (   is_list(Spec)
+    ->  States = Spec
+    ;   Spec =.. [Which, CS],
+        (   control_skill_def(CS, _, I, S, F, _)
+        ->  true
+        ;   existence_error(control_skill, CS)
+        ),
+        set_by_name(Which, I, S, F, States)
+    ).
+
+set_by_name(initial, I, _, _, I).
+set_by_name(success, _, S, _, S).
+set_by_name(fail, _, _, F, F).
+
+%!  skill_target_def(+Skill, ?Dir, -Landmark, -ForceLevel) is nondet.
+%
+%   The declared landmark and force level of Skill in Dir.
+
+skill_target_def(Skill, Dir, Landmark, Level) :-
+    target_decl(Skill, Dir, Landmark, Level, _, _).
+
+%!  adjustment_skills(-List) is det.
+%
+%   Names (functor/arity) of the adjustment control skills in declared
+%   order, e.g. `[approach_to/1, touch_to/1]`.
+
+adjustment_skills(List) :-
+    findall(N/A, ( adjust_decl(CS, _, _), functor(CS, N, A) ), List0),
+    list_to_set(List0, List).
+
+                 /*******************************
+                 *           REDUCTION          *
+                 *******************************/
+
+%!  reduce(+Process, -Tree) is det.
+%
+%   Reduce Process against the skill base into a tree
+%   `node(Process, Kind, Where, Children)`. Kind is `task`, `skill`,
+%   `concatenation`, `product`, `control_skill` or `primitive`; Where is
+%   `File:Line` of the rule used or `builtin`/`none`.
+%
+%   @error existence_error(skill, P) if P has no rule
+%   @error resource_error(reduction_depth) if a rule reduces forever
+
+reduce(Process, Tree) :-
+    must_be(callable, Process),
+    reduce_body(Process, 0, [], Tree, _Level).
+
+reduce(P, Depth, Chain, Tree, Level) :-
+    reduce_depth_limit(Max),
+    (   Depth > Max
+    ->  loop_error(P, Chain, Max)
+    ;   true
+    ),
+    (   prim_call(P, _, _, Dir)
+    ->  check_prim_dir(P, Dir),
+        Tree = node(P, primitive, builtin, []),
+        Level = 0
+    ;   once(rule_decl(P, Body, File, Line))
+    ->  Depth1 is Depth + 1,
+        reduce_body(Body, Depth1, [P|Chain], BodyTree, BodyLevel),
+        named_kind(P, Body, BodyLevel, Kind, Level),
+        Tree = node(P, Kind, File:Line, [BodyTree])
+    ;   existence_error(skill, P)
+    ).
+
+check_prim_dir(P, Dir) :-
+    (   var(Dir)
+    ->  true
+    ;   atom(Dir), direction(Dir)
+    ->  true
+    ;   throw(error(domain_error(direction, Dir), context(skill_lang:reduce/2, P)))
+    ).
+
+reduce_body(Body, Depth, Chain, Tree, Level) :-
+    (   var(Body)
+    ->  instantiation_error(Body)
+    ;   Body = (_ >> _)
+    ->  flatten_op(>>, Body, Elems),
+        maplist(reduce_elem(Depth, Chain), Elems, Trees, Levels),
+        max_list(Levels, Max),
+        (   Max =< 1
+        ->  Level = 2
+        ;   Level = 3
+        ),
+        Tree = node(Body, concatenation, none, Trees)
+    ;   Body = (_ * _)
+    ->  flatten_op(*, Body, Elems),
+        maplist(reduce_elem(Depth, Chain), Elems, Trees, Levels),
+        max_list(Levels, Max),
+        (   Max =< 1
+        ->  true
+        ;   throw(error(domain_error(product_of_control_skills, Body),
+                        context(skill_lang:reduce/2,
+                                'a product (*) combines primitives or control skills, not skills')))
+        ),
+        product_level(Body, Levels, Level),
+        Tree = node(Body, product, none, Trees)
+    ;   reduce(Body, Depth, Chain, Tree, Level)
+    ).
+
+reduce_elem(Depth, Chain, Elem, Tree, Level) :-
+    reduce_body(Elem, Depth, Chain, Tree, Level).
+
+product_level(Body, Levels, Level) :-
+    (   maplist(==(0), Levels)
+    ->  Level = 0                       % product of primitives: needs a declaration
+    ;   memberchk(0, Levels)
+    ->  throw(error(domain_error(product_of_control_skills, Body),
+                    context(skill_lang:reduce/2,
+                            'a product mixes primitives and control skills')))
+    ;   Level = 1
+    ).
+
+%!  named_kind(+P, +Body, +BodyLevel, -Kind, -Level) is det.
+%
+%   Kind and level of a named process P whose rule body has BodyLevel
+%   (0 primitives, 1 a stage, 2 a skill, 3 a task).
+
+named_kind(P, Body, BodyLevel, Kind, Level) :-
+    (   once(cs_decl(P, _, _, _, _, _, _))
+    ->  (   primitive_pair(Body, _, _, _)
+        ->  Kind = control_skill,
+            Level = 1
+        ;   throw(error(domain_error(control_skill_product, Body),
+                        context(skill_lang:reduce/2,
+                                'a control skill is one position and one force primitive in one direction')))
+        )
+    ;   BodyLevel =:= 0
+    ->  (   Body = (_ * _)
+        ->  throw(error(existence_error(control_skill, P),
+                        context(skill_lang:reduce/2,
+                                'a product of primitives needs a control_skill/5 declaration')))
+        ;   Kind = primitive,           % an alias of a primitive
+            Level = 0
+        )
+    ;   BodyLevel =:= 3
+    ->  Kind = task,
+        Level = 3
+    ;   Kind = skill,
+        Level = BodyLevel
+    ).
+
+loop_error(P, Chain, Max) :-
+    reverse([P|Chain], Path0),
+    (   length(Path0, N), N > 6
+    ->  length(Shown, 6), append(Shown, _, Path0), append(Shown, ['...'], Path)
+    ;   Path = Path0
+    ),
+    atomic_list_concat_terms(Path, ' -> ', PathText),
+    last(Chain, Root),
+    format(atom(Msg), 'process ~q reduces forever: depth limit ~w exceeded (~w)',
+           [Root, Max, PathText]),
+    throw(error(resource_error(reduction_depth), context(skill_lang:reduce/2, Msg))).
+
+atomic_list_concat_terms(Terms, Sep, Text) :-
+    maplist(term_text, Terms, Texts),
+    atomic_list_concat(Texts, Sep, Text).
+
+term_text(T, A) :-
+    format(atom(A), '~q', [T]).
+
+%!  flatten_op(+Op, +Term, -Elems) is det.
+%
+%   Elems are the operands of a chain of binary Op (either associativity).
+
+flatten_op(Op, Term, Elems) :-
+    (   compound(Term),
+        compound_name_arity(Term, Op, 2)
+    ->  arg(1, Term, A),
+        arg(2, Term, B),
+        flatten_op(Op, A, EA),
+        flatten_op(Op, B, EB),
+        append(EA, EB, Elems)
+    ;   Elems = [Term]
+    ).
+
+%!  process_kind(+Process, -Kind) is det.
+%
+%   Kind of Process as reduce/2 labels its root.
+
+process_kind(Process, Kind) :-
+    reduce(Process, node(_, Kind, _, _)).
+
+                 /*******************************
+                 *             PLAN             *
+                 *******************************/
+
+%!  process_plan(+Process, -Plan) is det.
+%
+%   The executable plan of Process: `task(Process, Skills)` with Skills a
+%   list of `skill(Name, Stages, Goal)`; Stages a list of
+%   `stage(Label, Dirs)`, Dirs a list of
+%   `Dir-cs(CS, prims(Pos,Force), Mode, Initial, Success, Fail)` in
+%   distinct directions; Goal a list of alternatives, each a list of
+%   `Dir-States`. A one-stage process is a one-skill task.
+
+process_plan(Process, task(Process, Skills)) :-
+    reduce(Process, Tree),
+    tree_skills(Tree, Skills).
+
+tree_skills(Tree, Skills) :-
+    tree_level(Tree, Level),
+    (   Level =< 2
+    ->  tree_skill(Tree, Skill),
+        Skills = [Skill]
+    ;   Tree = node(_, task, _, [Body])
+    ->  tree_skills(Body, Skills)
+    ;   Tree = node(_, concatenation, _, Elems)
+    ->  maplist(tree_skills, Elems, Nested),
+        append(Nested, Skills)
+    ;   Tree = node(_, skill, _, [Body])
+    ->  tree_skills(Body, Skills)
+    ).
+
+tree_level(node(_, Kind, _, Children), Level) :-
+    (   Kind == primitive
+    ->  Level = 0
+    ;   Kind == control_skill
+    ->  Level = 1
+    ;   Kind == task
+    ->  Level = 3
+    ;   Kind == concatenation
+    ->  maplist(tree_level, Children, Ls),
+        max_list(Ls, Max),
+        (   Max =< 1 -> Level = 2 ; Level = 3 )
+    ;   Kind == product
+    ->  Level = 1
+    ;   Children = [Body],
+        tree_level(Body, Level)
+    ).
+
+tree_skill(Tree, skill(Name, Stages, Goal)) :-
+    Tree = node(Name, _, _, _),
+    tree_stages(Tree, Stages),
+    (   Stages == []
+    ->  domain_error(skill, Name)
+    ;   true
+    ),
+    (   compound_or_atom_name(Name),
+        skill_goal_def(Name, Goal0)
+    ->  Goal = Goal0
+    ;   last(Stages, stage(_, Dirs)),
+        maplist(success_item, Dirs, Alt),
+        Goal = [Alt]
+    ).
+
+compound_or_atom_name(Name) :-
+    callable(Name).
+
+success_item(Dir-cs(_, _, _, _, Success, _), Dir-Success).
+
+tree_stages(node(P, Kind, _, Children), Stages) :-
+    (   Kind == control_skill
+    ->  cs_entry(P, Entry),
+        Stages = [stage(P, [Entry])]
+    ;   Kind == product
+    ->  maplist(tree_stages, Children, Nested),
+        append(Nested, Flat),
+        stages_product(P, Flat, Stage),
+        Stages = [Stage]
+    ;   Kind == concatenation
+    ->  maplist(tree_stages, Children, Nested),
+        append(Nested, Stages)
+    ;   Kind == primitive
+    ->  domain_error(stage, P)
+    ;   Children = [Body],
+        tree_stages(Body, Stages)
+    ).
+
+stages_product(Label, Stages, stage(Label, Dirs)) :-
+    (   maplist(single_stage_dirs, Stages, DirLists)
+    ->  append(DirLists, Dirs)
+    ;   domain_error(product_of_control_skills, Label)
+    ),
+    pairs_keys(Dirs, Ds),
+    (   sort(Ds, Sorted), length(Sorted, N), length(Ds, N)
+    ->  true
+    ;   throw(error(domain_error(distinct_directions, Label),
+                    context(skill_lang:process_plan/2,
+                            'a product across directions needs one control skill per direction')))
+    ).
+
+single_stage_dirs(stage(_, Dirs), Dirs).
+
+cs_entry(CS, Dir-cs(CS, Prims, Mode, I, S, F)) :-
+    control_skill_def(CS, Mode, I, S, F, Prims),
+    control_skill_where(CS, Dir, _),
+    (   var(Dir)
+    ->  throw(error(instantiation_error, context(skill_lang:process_plan/2,
+                                                 CS)))
+    ;   check_direction(Dir)
+    ).
+
+                 /*******************************
+                 *   HOOK (last: it expands     *
+                 *   every later loaded term)   *
+                 *******************************/
+
+%!  system:term_expansion(+Term, -Clause) is semidet.
+%
+%   Store skill-file terms (see the module header) with their file and
+%   line. Defined last so that this file itself is read unexpanded.
+
+:- multifile system:term_expansion/2.
+
+system:term_expansion(Term, Clause) :-
+    nonvar(Term),
+    skill_term(Term),
+    source_location(File, Line),
+    expand_skill_term(Term, File, Line, Clause).
