@@ -1,0 +1,814 @@
+"""The one gateway to SWI-Prolog: calls, consults and foreign predicates.
+
+This is the only module of crs that imports pyswip. It talks to SWI-Prolog's
+foreign language interface directly (through the ctypes handles pyswip
+exposes) instead of through ``pyswip.Prolog.query``, for three reasons:
+
+* speed: a call goes straight to a cached predicate handle with its
+  arguments put into term references, with no goal text to parse, so the
+  per-control-tick round trip stays in the tens of microseconds;
+* errors: an exception raised in Prolog comes back as a Python exception
+  mapped on its ISO error term (:class:`~crs_py.errors.UnknownSkillError`,
+  :class:`~crs_py.errors.ParameterError`, :class:`~crs_py.errors.PrologError`),
+  and a Python exception raised inside a foreign predicate becomes a Prolog
+  error (``PL_raise_exception``), never a silent failure, and is re-raised as
+  the original Python object when it reaches the calling query;
+* loading: every message of kind error or warning printed while a file is
+  consulted is captured by a ``user:message_hook/3`` clause with its
+  file:line:column, and a file with any such message is unloaded again
+  before :class:`~crs_py.errors.SkillFileError` is raised.
+
+Data exchanged with Prolog is flat: Python ``str`` is a Prolog atom,
+:class:`Text` a Prolog string, ``int`` an integer, ``float`` a float, and a
+``list``/``tuple`` of these a Prolog list. Results come back the same way;
+``[]`` is an empty list, an unbound variable is ``None`` and any compound
+term is returned as :class:`Term`, its ``writeq/1`` text.
+
+The Prolog engine is process-global (pyswip initialises one when it is
+imported), so :class:`PrologEngine` enforces the rules that make that safe:
+
+* at most one open engine object per process; the marker lives in the Prolog
+  database itself (``crs_bridge:engine_open/1``), not in Python module state;
+* every call comes from the thread that opened the engine; another thread
+  gets a :class:`~crs_py.errors.CrsError` before anything touches Prolog;
+* one query at a time: a call made while another is open (e.g. from inside a
+  foreign predicate) is refused;
+* the flag ``debug_on_error`` is false, queries run with ``PL_Q_NODEBUG``,
+  the tracer's interception hook answers ``continue`` instead of prompting
+  and Prolog's ``user_input`` is an empty stream, so no Prolog error can
+  open the tracer or read the process's standard input.
+
+Closing the engine unloads the files it consulted and removes the foreign
+predicates it registered; a later engine in the same process starts from the
+libraries that stay loaded.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import itertools
+import os
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Sequence, Union
+
+import pyswip  # noqa: F401  (importing it initialises the Prolog engine)
+from pyswip import core as _pl
+
+from crs_py.errors import (
+    CrsError,
+    ParameterError,
+    PrologError,
+    SkillFileError,
+    UnknownSkillError,
+)
+
+
+class Text(str):
+    """A Python string that goes to Prolog as a string object, not an atom."""
+
+
+class Term(str):
+    """The ``writeq/1`` text of a compound Prolog term returned by a call."""
+
+
+Value = Union[str, int, float, None, Sequence["Value"]]
+"""A flat value exchanged with Prolog (see the module docstring)."""
+
+ForeignFunc = Callable[..., Any]
+
+
+@dataclass(frozen=True)
+class LoadMessage:
+    """One error or warning printed by Prolog while a file was consulted.
+
+    Attributes:
+        kind: ``"error"`` or ``"warning"``.
+        file: The file the message points at.
+        line: 1-based line, 0 when unknown.
+        column: 1-based column, 0 when unknown.
+        text: Prolog's message, as it would have printed it.
+    """
+
+    kind: str
+    file: str
+    line: int
+    column: int
+    text: str
+
+
+# Text-conversion flags of SWI-Prolog 9's SWI-Prolog.h (pyswip 0.3.3's
+# CVT_WRITEQ is the pre-9 value, so these are spelled out here).
+_REP_UTF8 = 0x00100000
+_CVT_ATOM = 0x00000001
+_CVT_STRING = 0x00000002
+_CVT_WRITEQ = 0x00000200
+_Q_FLAGS = _pl.PL_Q_NODEBUG | _pl.PL_Q_CATCH_EXCEPTION
+
+_BRIDGE_SOURCE = r"""
+:- module(crs_bridge,
+          [ consult_checked/3,
+            once_text/3,
+            error_message/2,
+            claim/1,
+            release/1,
+            abolish_foreign/3
+          ]).
+:- dynamic collecting/1, collected/5, engine_open/1.
+
+%!  consult_checked(+File, +Module, -Messages) is det.
+%
+%   Load File into Module, collecting every error and warning message
+%   printed meanwhile as [Kind, File, Line, Column, Text] lists.  An
+%   exception thrown by the load itself is collected as an error.
+consult_checked(File, Module, Messages) :-
+    must_be(atom, File),
+    must_be(atom, Module),
+    retractall(collected(_, _, _, _, _)),
+    setup_call_cleanup(
+        asserta(collecting(File), Ref),
+        catch(load_files(Module:File, [if(true)]), E,
+              record_message(error, E, File)),
+        erase(Ref)),
+    findall([K, F, L, C, T], retract(collected(K, F, L, C, T)), Messages).
+
+record_message(Kind, Term, File) :-
+    message_location(Term, File, F, L, C),
+    message_text(Term, Text),
+    assertz(collected(Kind, F, L, C, Text)).
+
+:- multifile user:message_hook/3.
+:- dynamic user:message_hook/3.
+
+user:message_hook(Term, Kind, Lines) :-
+    collecting(File),
+    memberchk(Kind, [error, warning]),
+    message_location(Term, File, F, L, C),
+    with_output_to(string(Text0),
+                   print_message_lines(current_output, '', Lines)),
+    split_string(Text0, "", "\n ", [Text]),
+    assertz(collected(Kind, F, L, C, Text)).
+
+%!  message_location(+Term, +Default, -File, -Line, -Column) is det.
+message_location(error(_, file(F, L, LinePos, _)), _, F, L, C) :-
+    !,
+    C is LinePos + 1.
+message_location(error(_, stream(S, L, LinePos, _)), Default, F, L, C) :-
+    !,
+    C is LinePos + 1,
+    (   catch(stream_property(S, file_name(F)), _, fail)
+    ->  true
+    ;   F = Default
+    ).
+message_location(_, Default, F, L, C) :-
+    (   source_location(F0, L0)
+    ->  F = F0, L = L0,
+        (   prolog_load_context(term_position, Pos),
+            stream_position_data(line_position, Pos, LP)
+        ->  C is LP + 1
+        ;   C = 0
+        )
+    ;   F = Default, L = 0, C = 0
+    ).
+
+%!  message_text(+Term, -Text) is det.
+message_text(Term, Text) :-
+    (   catch('$messages':translate_message(Term, Lines, []), _, fail)
+    ->  with_output_to(string(Text0),
+                       print_message_lines(current_output, '', Lines)),
+        split_string(Text0, "", "\n ", [Text])
+    ;   format(string(Text), "~q", [Term])
+    ).
+
+%!  error_message(+Error, -Text) is det.
+error_message(Error, Text) :-
+    message_text(Error, Text).
+
+%!  once_text(+GoalText, -Names, -Values) is semidet.
+%
+%   Parse GoalText, call it once in module user and return the names of
+%   its variables and their values.
+once_text(GoalText, Names, Values) :-
+    term_string(Goal, GoalText, [variable_names(Bindings)]),
+    once(user:Goal),
+    pairs_keys_values_eq(Bindings, Names, Values).
+
+pairs_keys_values_eq([], [], []).
+pairs_keys_values_eq([N=V|T], [N|Ns], [V|Vs]) :-
+    pairs_keys_values_eq(T, Ns, Vs).
+
+%!  claim(+Token) is semidet.
+%
+%   Mark the engine open for Token; fails if another token holds it.
+claim(Token) :-
+    with_mutex(crs_bridge,
+               (   \+ engine_open(_),
+                   assertz(engine_open(Token))
+               )).
+
+%!  release(+Token) is det.
+release(Token) :-
+    retractall(engine_open(Token)).
+
+%!  abolish_foreign(+Module, +Name, +Arity) is det.
+abolish_foreign(Module, Name, Arity) :-
+    abolish(Module:Name/Arity).
+
+:- multifile user:prolog_trace_interception/4.
+:- dynamic user:prolog_trace_interception/4.
+user:prolog_trace_interception(_Port, _Frame, _Choice, continue).
+"""
+
+
+def _fn(name: str, argtypes: list[Any], restype: Any) -> Any:
+    """A private ctypes handle on a libswipl function.
+
+    ``CDLL.__getitem__`` returns a fresh function object, so setting its
+    argument types does not change the handle pyswip itself uses.
+    """
+    func = _pl._lib[name]
+    func.argtypes = argtypes
+    func.restype = restype
+    return func
+
+
+_term = ctypes.c_size_t
+_atom = ctypes.c_size_t
+_cint = ctypes.c_int
+_size_p = ctypes.POINTER(ctypes.c_size_t)
+_char_pp = ctypes.POINTER(ctypes.c_char_p)
+
+
+class _Api:
+    """ctypes handles on the libswipl functions the bridge uses."""
+
+    def __init__(self) -> None:
+        self.new_term_ref = _fn("PL_new_term_ref", [], _term)
+        self.new_term_refs = _fn("PL_new_term_refs", [_cint], _term)
+        self.open_frame = _fn("PL_open_foreign_frame", [], ctypes.c_size_t)
+        self.discard_frame = _fn("PL_discard_foreign_frame", [ctypes.c_size_t], None)
+        self.predicate = _fn(
+            "PL_predicate", [ctypes.c_char_p, _cint, ctypes.c_char_p], ctypes.c_void_p
+        )
+        self.open_query = _fn(
+            "PL_open_query", [ctypes.c_void_p, _cint, ctypes.c_void_p, _term],
+            ctypes.c_size_t,
+        )
+        self.next_solution = _fn("PL_next_solution", [ctypes.c_size_t], _cint)
+        self.cut_query = _fn("PL_cut_query", [ctypes.c_size_t], _cint)
+        self.exception = _fn("PL_exception", [ctypes.c_size_t], _term)
+        self.clear_exception = _fn("PL_clear_exception", [], None)
+        self.copy_term_ref = _fn("PL_copy_term_ref", [_term], _term)
+        self.term_type = _fn("PL_term_type", [_term], _cint)
+        self.put_chars = _fn(
+            "PL_put_chars", [_term, _cint, ctypes.c_size_t, ctypes.c_char_p], _cint
+        )
+        self.put_int64 = _fn("PL_put_int64", [_term, ctypes.c_int64], _cint)
+        self.put_float = _fn("PL_put_float", [_term, ctypes.c_double], _cint)
+        self.put_nil = _fn("PL_put_nil", [_term], _cint)
+        self.put_variable = _fn("PL_put_variable", [_term], _cint)
+        self.cons_list = _fn("PL_cons_list", [_term, _term, _term], _cint)
+        self.cons_functor_v = _fn(
+            "PL_cons_functor_v", [_term, ctypes.c_size_t, _term], _cint
+        )
+        self.new_atom = _fn("PL_new_atom", [ctypes.c_char_p], _atom)
+        self.new_functor = _fn("PL_new_functor", [_atom, _cint], ctypes.c_size_t)
+        self.get_nchars = _fn(
+            "PL_get_nchars", [_term, _size_p, _char_pp, ctypes.c_uint], _cint
+        )
+        self.get_int64 = _fn("PL_get_int64", [_term, ctypes.POINTER(ctypes.c_int64)], _cint)
+        self.get_float = _fn("PL_get_float", [_term, ctypes.POINTER(ctypes.c_double)], _cint)
+        self.get_list = _fn("PL_get_list", [_term, _term, _term], _cint)
+        self.get_arg = _fn("PL_get_arg", [_cint, _term, _term], _cint)
+        self.get_name_arity = _fn(
+            "PL_get_name_arity",
+            [_term, ctypes.POINTER(_atom), ctypes.POINTER(ctypes.c_size_t)], _cint,
+        )
+        self.atom_nchars = _fn(
+            "PL_atom_nchars", [_atom, _size_p], ctypes.c_char_p
+        )
+        self.unify = _fn("PL_unify", [_term, _term], _cint)
+        self.raise_exception = _fn("PL_raise_exception", [_term], _cint)
+        self.register_foreign = _fn(
+            "PL_register_foreign_in_module",
+            [ctypes.c_char_p, ctypes.c_char_p, _cint, ctypes.c_void_p, _cint], _cint,
+        )
+        self.thread_self = _fn("PL_thread_self", [], _cint)
+        self.thread_attach = _fn("PL_thread_attach_engine", [ctypes.c_void_p], _cint)
+        self.t_var = _pl.PL_VARIABLE
+        self.t_atom = _pl.PL_ATOM
+        self.t_int = _pl.PL_INTEGER
+        self.t_float = _pl.PL_FLOAT
+        self.t_string = _pl.PL_STRING
+        self.t_nil = getattr(_pl, "PL_NIL", -1)
+        self.t_pair = getattr(_pl, "PL_LIST_PAIR", -1)
+        self.atom_text = _pl.PL_ATOM | _REP_UTF8
+        self.string_text = _pl.PL_STRING | _REP_UTF8
+
+
+class PrologEngine:
+    """The process's SWI-Prolog engine, owned by one thread.
+
+    Use it as a context manager or call :meth:`close`. See the module
+    docstring for the rules it enforces.
+
+    Args:
+        name: A label for error messages ("Session", a test name).
+
+    Raises:
+        CrsError: Another engine is open in this process.
+    """
+
+    def __init__(self, name: str = "PrologEngine") -> None:
+        self._api = _Api()
+        self._name = name
+        self._thread = threading.get_ident()
+        self._preds: dict[tuple[str, str, int], int] = {}
+        self._functors: dict[tuple[str, int], int] = {}
+        self._busy = False
+        self._closed = False
+        self._files: list[str] = []
+        self._foreign: dict[tuple[str, str, int], Any] = {}
+        self._pending: dict[int, BaseException] = {}
+        self._ids = itertools.count(1)
+        self._token = f"{os.getpid()}-{id(self)}"
+        self._attach()
+        self._install_bridge()
+        if not self._once_raw("crs_bridge", "claim", [self._token]):
+            raise CrsError(
+                "a Prolog engine is already open in this process "
+                "(pyswip's engine is process-global: close the open Session first)"
+            )
+
+    # ------------------------------------------------------------------ setup
+
+    def _attach(self) -> None:
+        api = self._api
+        if api.thread_self() == -1 and api.thread_attach(None) < 0:
+            raise CrsError("cannot attach a Prolog engine to this thread")
+
+    def _install_bridge(self) -> None:
+        """Load the bridge module from its source text (once per process)."""
+        api = self._api
+        goal = (
+            "( current_module(crs_bridge) -> true"
+            " ; set_prolog_flag(debug_on_error, false),"
+            "   set_prolog_flag(report_error, false),"
+            "   open_string(\"\", In),"
+            "   stream_property(Out, alias(user_output)),"
+            "   stream_property(Err, alias(user_error)),"
+            "   set_prolog_IO(In, Out, Err),"
+            "   prompt(_, ''),"
+            f"   open_string({_quote_string(_BRIDGE_SOURCE)}, S),"
+            "   load_files(crs_bridge, [stream(S), silent(true)]),"
+            "   close(S)"
+            " )"
+        ).encode()
+        chars_to_term = _fn("PL_chars_to_term", [ctypes.c_char_p, _term], _cint)
+        fid = api.open_frame()
+        try:
+            term = api.new_term_ref()
+            if not chars_to_term(goal, term):
+                raise CrsError("cannot parse the Prolog bridge boot goal")
+            qid = api.open_query(None, _Q_FLAGS, self._pred("user", "call", 1), term)
+            try:
+                ok = api.next_solution(qid)
+                exc = None if ok else api.exception(qid)
+                error = self._error(exc) if exc else None
+            finally:
+                api.cut_query(qid)
+        finally:
+            api.discard_frame(fid)
+        if error is not None:
+            raise error
+        if not ok:
+            raise CrsError("cannot install the Prolog bridge module")
+
+    # ---------------------------------------------------------------- checks
+
+    def _check(self) -> None:
+        if self._closed:
+            raise CrsError(f"{self._name} is closed")
+        if threading.get_ident() != self._thread:
+            raise CrsError(
+                f"{self._name} belongs to thread {self._thread}; the Prolog engine "
+                f"is used from one thread only (called from {threading.get_ident()})"
+            )
+        if self._busy:
+            raise CrsError(
+                f"{self._name}: a Prolog query is already open (nested call, e.g. "
+                "from inside a foreign predicate); one query at a time"
+            )
+
+    @property
+    def closed(self) -> bool:
+        """Whether :meth:`close` has run."""
+        return self._closed
+
+    @property
+    def files(self) -> list[str]:
+        """Absolute paths of the files consulted so far, in order."""
+        return list(self._files)
+
+    # ----------------------------------------------------------------- calls
+
+    def call(
+        self, module: str, name: str, args: Sequence[Value] = (), n_out: int = 0
+    ) -> tuple[Value, ...] | None:
+        """Call ``Module:Name(Args..., Outs...)`` once.
+
+        Args:
+            module: The module the predicate is looked up in (``"user"``).
+            name: The predicate's name.
+            args: Input arguments (flat values, see the module docstring).
+            n_out: Number of output arguments appended as fresh variables.
+
+        Returns:
+            The output arguments' values, or ``None`` when the goal fails.
+
+        Raises:
+            UnknownSkillError: The goal threw ``existence_error(skill, S)``.
+            ParameterError: The goal threw ``existence_error(parameter, K)``.
+            PrologError: Any other Prolog exception.
+            CrsError: Wrong thread, nested call or closed engine.
+        """
+        self._check()
+        self._busy = True
+        try:
+            return self._raw_call(module, name, args, n_out)
+        finally:
+            self._busy = False
+            self._pending.clear()
+
+    def once(self, goal: str) -> dict[str, Value] | None:
+        """Parse and run a goal text once in module ``user``.
+
+        Args:
+            goal: A Prolog goal, e.g. ``"X is 1+2"`` (no final full stop).
+
+        Returns:
+            The bindings of the goal's named variables, or ``None`` on failure.
+        """
+        result = self.call("crs_bridge", "once_text", [Text(goal)], 2)
+        if result is None:
+            return None
+        names, values = result
+        if not isinstance(names, list) or not isinstance(values, list):
+            raise CrsError(f"once_text returned {result!r}")
+        return {str(n): v for n, v in zip(names, values)}
+
+    def _once_raw(self, module: str, name: str, args: Sequence[Value]) -> bool:
+        self._busy = True
+        try:
+            return self._raw_call(module, name, args, 0) is not None
+        finally:
+            self._busy = False
+
+    def _pred(self, module: str, name: str, arity: int) -> int:
+        key = (module, name, arity)
+        pred = self._preds.get(key)
+        if pred is None:
+            pred = self._api.predicate(name.encode(), arity, module.encode())
+            self._preds[key] = pred
+        return pred
+
+    def _raw_call(
+        self, module: str, name: str, args: Sequence[Value], n_out: int
+    ) -> tuple[Value, ...] | None:
+        api = self._api
+        arity = len(args) + n_out
+        pred = self._pred(module, name, arity)
+        fid = api.open_frame()
+        try:
+            t0 = api.new_term_refs(arity) if arity else api.new_term_ref()
+            for i, value in enumerate(args):
+                self._put(t0 + i, value)
+            qid = api.open_query(None, _Q_FLAGS, pred, t0)
+            exc = 0
+            try:
+                if not api.next_solution(qid):
+                    exc = api.exception(qid)
+                    if not exc:
+                        return None
+                    exc = api.copy_term_ref(exc)
+                    error = self._error(exc)
+                else:
+                    return tuple(self._get(t0 + len(args) + j) for j in range(n_out))
+            finally:
+                api.cut_query(qid)
+            if isinstance(error, PrologError):
+                error = PrologError(error.term, self._message(exc, error.term))
+            raise error
+        finally:
+            api.discard_frame(fid)
+
+    def _message(self, exc: int, text: str) -> str:
+        """Prolog's own message for an exception term (after its query ended)."""
+        api = self._api
+        args = api.new_term_refs(2)
+        api.unify(args, exc)
+        qid = api.open_query(
+            None, _Q_FLAGS, self._pred("crs_bridge", "error_message", 2), args
+        )
+        try:
+            message = self._get(args + 1) if api.next_solution(qid) else None
+        finally:
+            api.cut_query(qid)
+        if isinstance(message, str) and message:
+            return f"Prolog error: {message} [{text}]"
+        return f"Prolog error: {text}"
+
+    # ------------------------------------------------------------ conversion
+
+    def _put(self, term: int, value: Value) -> None:
+        api = self._api
+        if isinstance(value, Text):
+            data = value.encode()
+            api.put_chars(term, api.string_text, len(data), data)
+        elif isinstance(value, str):
+            data = value.encode()
+            api.put_chars(term, api.atom_text, len(data), data)
+        elif isinstance(value, bool):
+            data = b"true" if value else b"false"
+            api.put_chars(term, api.atom_text, len(data), data)
+        elif isinstance(value, int):
+            api.put_int64(term, value)
+        elif isinstance(value, float):
+            api.put_float(term, value)
+        elif value is None:
+            api.put_variable(term)
+        elif isinstance(value, (list, tuple)):
+            api.put_nil(term)
+            head = api.new_term_ref()
+            for item in reversed(value):
+                self._put(head, item)
+                api.cons_list(term, head, term)
+        else:
+            raise CrsError(
+                f"cannot pass {type(value).__name__} {value!r} to Prolog: "
+                "use str, Text, int, float, None or a list of these"
+            )
+
+    def _text(self, term: int, flags: int) -> str | None:
+        length = ctypes.c_size_t()
+        ptr = ctypes.c_char_p()
+        if not self._api.get_nchars(
+            term, ctypes.byref(length), ctypes.byref(ptr), flags | _REP_UTF8
+        ):
+            return None
+        return ctypes.string_at(ptr, length.value).decode("utf-8")
+
+    def _get(self, term: int) -> Value:
+        api = self._api
+        kind = api.term_type(term)
+        if kind == api.t_atom:
+            text = self._text(term, _CVT_ATOM)
+            return text if text is not None else ""
+        if kind == api.t_string:
+            text = self._text(term, _CVT_STRING)
+            return Text(text if text is not None else "")
+        if kind == api.t_int:
+            ival = ctypes.c_int64()
+            if api.get_int64(term, ctypes.byref(ival)):
+                return ival.value
+            return int(self._text(term, _CVT_WRITEQ) or "0")
+        if kind == api.t_float:
+            fval = ctypes.c_double()
+            api.get_float(term, ctypes.byref(fval))
+            return fval.value
+        if kind == api.t_var:
+            return None
+        if kind == api.t_nil:
+            return []
+        if kind == api.t_pair:
+            items: list[Value] = []
+            rest = api.copy_term_ref(term)
+            head = api.new_term_ref()
+            while api.get_list(rest, head, rest):
+                items.append(self._get(head))
+            if api.term_type(rest) == api.t_nil:
+                return items
+        return Term(self._text(term, _CVT_WRITEQ) or "")
+
+    # ---------------------------------------------------------------- errors
+
+    def _error(self, exc_term: int) -> CrsError | BaseException:
+        """Map a Prolog exception term on the Python exception to raise."""
+        api = self._api
+        text = self._text(exc_term, _CVT_WRITEQ) or "<unprintable Prolog exception>"
+        formal = api.new_term_ref()
+        if self._is(exc_term, "error", 2) and api.get_arg(1, exc_term, formal):
+            arg1 = api.new_term_ref()
+            arg2 = api.new_term_ref()
+            if self._is(formal, "python_exception", 3):
+                api.get_arg(1, formal, arg1)
+                key = self._get(arg1)
+                if isinstance(key, int) and key in self._pending:
+                    return self._pending.pop(key)
+            if self._is(formal, "existence_error", 2):
+                api.get_arg(1, formal, arg1)
+                api.get_arg(2, formal, arg2)
+                what = self._get(arg1)
+                culprit = self._get(arg2)
+                shown = culprit if isinstance(culprit, str) else str(culprit)
+                if what == "skill":
+                    return UnknownSkillError(shown, text)
+                if what == "parameter":
+                    return ParameterError(shown, f"unknown parameter ({text})")
+        return PrologError(text, f"Prolog error: {text}")
+
+    def _is(self, term: int, name: str, arity: int) -> bool:
+        api = self._api
+        atom = _atom()
+        got = ctypes.c_size_t()
+        if not api.get_name_arity(term, ctypes.byref(atom), ctypes.byref(got)):
+            return False
+        if got.value != arity:
+            return False
+        length = ctypes.c_size_t()
+        chars = api.atom_nchars(atom.value, ctypes.byref(length))
+        return chars is not None and chars[: length.value] == name.encode()
+
+    def _functor(self, name: str, arity: int) -> int:
+        key = (name, arity)
+        functor = self._functors.get(key)
+        if functor is None:
+            functor = self._api.new_functor(self._api.new_atom(name.encode()), arity)
+            self._functors[key] = functor
+        return functor
+
+    def _raise_in_prolog(self, exc: BaseException) -> int:
+        """Raise ``error(python_exception(Id, Class, Message), _)`` in Prolog."""
+        api = self._api
+        key = next(self._ids)
+        self._pending[key] = exc
+        args = api.new_term_refs(3)
+        self._put(args, key)
+        self._put(args + 1, type(exc).__name__)
+        self._put(args + 2, str(exc))
+        formal = api.new_term_ref()
+        api.cons_functor_v(formal, self._functor("python_exception", 3), args)
+        pair = api.new_term_refs(2)
+        api.unify(pair, formal)
+        api.put_variable(pair + 1)
+        error = api.new_term_ref()
+        api.cons_functor_v(error, self._functor("error", 2), pair)
+        return int(api.raise_exception(error))
+
+    # --------------------------------------------------------------- consult
+
+    def consult(
+        self, path: str | os.PathLike[str], module: str = "user", track: bool = True
+    ) -> None:
+        """Load (or reload) a Prolog file; any error or warning undoes the load.
+
+        Args:
+            path: The file to load.
+            module: The module the file's clauses go into when it has no
+                module header of its own.
+            track: Unload the file again on :meth:`close` (user files); a
+                library passes ``False`` and stays loaded in the process.
+
+        Raises:
+            SkillFileError: The file is missing, or loading it printed an
+                error or a warning; the first message gives file:line:column,
+                all of them are in the exception's ``messages``.
+        """
+        self._check()
+        file = str(Path(path).resolve())
+        if not Path(file).is_file():
+            raise SkillFileError(str(path), 0, 0, "no such file")
+        result = self.call("crs_bridge", "consult_checked", [file, module], 1)
+        raw = result[0] if result else []
+        messages = [_load_message(m) for m in raw] if isinstance(raw, list) else []
+        if messages:
+            self._unload(file)
+            first = messages[0]
+            detail = first.text
+            if len(messages) > 1:
+                detail += f" (and {len(messages) - 1} more message(s))"
+            err = SkillFileError(first.file, first.line, first.column, detail)
+            err.messages = messages  # type: ignore[attr-defined]
+            raise err
+        if track and file not in self._files:
+            self._files.append(file)
+
+    def _unload(self, file: str) -> None:
+        self._busy = True
+        try:
+            self._raw_call("user", "unload_file", [file], 0)
+        finally:
+            self._busy = False
+
+    # --------------------------------------------------------------- foreign
+
+    def register_foreign(
+        self,
+        name: str,
+        func: ForeignFunc,
+        n_in: int,
+        n_out: int = 0,
+        module: str = "user",
+    ) -> None:
+        """Make a Python callable a Prolog predicate ``Module:Name/(n_in+n_out)``.
+
+        The first ``n_in`` arguments are converted to Python values and passed
+        to ``func``. With ``n_out == 0`` the predicate succeeds unless ``func``
+        returns ``False``; otherwise ``func`` returns the output value (one
+        output) or a sequence of ``n_out`` values, unified with the remaining
+        arguments, or ``False`` to fail. Any Python exception raised by
+        ``func`` becomes the Prolog error
+        ``error(python_exception(Id, Class, Message), _)``; if it reaches the
+        query that the engine is running, the original Python exception object
+        is raised from :meth:`call`.
+
+        Raises:
+            CrsError: The predicate is already registered by this engine.
+        """
+        self._check()
+        arity = n_in + n_out
+        key = (module, name, arity)
+        if key in self._foreign:
+            raise CrsError(f"foreign predicate {module}:{name}/{arity} already registered")
+        api = self._api
+
+        def trampoline(*terms: int) -> int:
+            try:
+                inputs = [self._get(t) for t in terms[:n_in]]
+                result = func(*inputs)
+                if result is False:
+                    return 0
+                if n_out == 0:
+                    return 1
+                outs = (result,) if n_out == 1 else tuple(result)
+                if len(outs) != n_out:
+                    raise CrsError(
+                        f"foreign predicate {name}/{arity} returned {len(outs)} "
+                        f"value(s), expected {n_out}"
+                    )
+                tmp = api.new_term_ref()
+                for term, value in zip(terms[n_in:], outs):
+                    self._put(tmp, value)
+                    if not api.unify(term, tmp):
+                        return 0
+                return 1
+            except BaseException as exc:  # noqa: BLE001  (goes to Prolog)
+                return self._raise_in_prolog(exc)
+
+        ctype = ctypes.CFUNCTYPE(ctypes.c_size_t, *([_term] * arity))
+        cfunc = ctype(trampoline)
+        ok = api.register_foreign(
+            module.encode(), name.encode(), arity, ctypes.cast(cfunc, ctypes.c_void_p), 0
+        )
+        if not ok:
+            raise CrsError(f"cannot register foreign predicate {module}:{name}/{arity}")
+        self._foreign[key] = cfunc
+
+    # ----------------------------------------------------------------- close
+
+    def close(self) -> None:
+        """Unload consulted files, remove foreign predicates, free the engine.
+
+        Idempotent. Must run on the owning thread.
+        """
+        if self._closed:
+            return
+        if threading.get_ident() != self._thread:
+            raise CrsError(f"{self._name} must be closed on the thread that opened it")
+        self._busy = True
+        try:
+            for file in reversed(self._files):
+                self._raw_call("user", "unload_file", [file], 0)
+            for module, name, arity in self._foreign:
+                self._raw_call("crs_bridge", "abolish_foreign", [module, name, arity], 0)
+            self._raw_call("crs_bridge", "release", [self._token], 0)
+        finally:
+            self._busy = False
+            self._closed = True
+            self._files.clear()
+
+    def __enter__(self) -> "PrologEngine":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _load_message(raw: Value) -> LoadMessage:
+    """A LoadMessage from consult_checked's [Kind, File, Line, Column, Text]."""
+    if isinstance(raw, list) and len(raw) == 5:
+        kind, file, line, column, text = raw
+        return LoadMessage(
+            str(kind), str(file),
+            line if isinstance(line, int) else 0,
+            column if isinstance(column, int) else 0,
+            str(text),
+        )
+    return LoadMessage("error", "", 0, 0, str(raw))
+
+
+def _quote_string(text: str) -> str:
+    """Quote text as a Prolog double-quoted string literal."""
+    out = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
+    return f'"{out}"'
