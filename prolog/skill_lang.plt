@@ -1,4 +1,5 @@
 :- use_module(skill_lang).
+:- user:use_module(skill_lang).   % user files are read with the operators
 :- use_module(skill_base).
 
 % Rules defined in this test file (stored by term expansion like a user's).
