@@ -48,9 +48,19 @@ def library_dir() -> Path:
     installed wheel and for the editable checkout (where ``crs_py.prolog``
     maps to the repository's ``prolog/`` folder).
 
+    The environment variable ``CRS_PROLOG_DIR``, when set, names another
+    directory to load the skill language from (a development checkout, or
+    a test's stand-in library).
+
     Raises:
         CrsError: The sources cannot be found.
     """
+    override = os.environ.get("CRS_PROLOG_DIR")
+    if override:
+        path = Path(override)
+        if not (path / LIBRARY_FILE).is_file():
+            raise CrsError(f"CRS_PROLOG_DIR={override}: no {LIBRARY_FILE} there")
+        return path
     try:
         root = importlib.resources.files("crs_py.prolog")
         candidate = Path(str(root))
@@ -159,7 +169,7 @@ class Session:
         """
         if variant not in ("new", "legacy"):
             raise ParameterError("variant", f"{variant!r} is not one of new, legacy")
-        return self._json_call("crs_fsa_json", [name, variant], what=name)
+        return self._json_call("crs_fsa_json", [name, variant], "name", name)
 
     def reduce(self, task: str) -> dict[str, Any]:
         """The reduction tree of a task against the skill base.
@@ -171,11 +181,11 @@ class Session:
             The decoded tree of ``crs_reduce_json/2``: ``process``, ``kind``,
             ``children`` (same shape), ``file`` and ``line`` of the rule used.
         """
-        return self._json_call("crs_reduce_json", [task], what=task)
+        return self._json_call("crs_reduce_json", [task], "task", task)
 
     def kb(self) -> dict[str, Any]:
         """The knowledge base (parts, landmarks, parameters) as decoded JSON."""
-        return self._json_call("crs_kb_json", [], what="knowledge base")
+        return self._json_call("crs_kb_json", [], "kb", "knowledge base")
 
     def kb_set_param(self, key: str, value: Value) -> None:
         """Set a knowledge-base parameter for this Session.
@@ -186,15 +196,17 @@ class Session:
         try:
             ok = self._engine.call("crs", "kb_set_param", [key, value], 0)
         except PrologError as exc:
-            raise self._as_input_error(exc, key) from exc
+            raise self._as_input_error(exc, key, repr(value)) from exc
         if ok is None:
             raise ParameterError(key, f"kb_set_param({key}, {value!r}) failed")
 
-    def _json_call(self, pred: str, args: Sequence[Value], what: str) -> dict[str, Any]:
+    def _json_call(
+        self, pred: str, args: Sequence[Value], key: str, what: str
+    ) -> dict[str, Any]:
         try:
             result = self._engine.call("crs", pred, args, 1)
         except PrologError as exc:
-            raise self._as_input_error(exc, what) from exc
+            raise self._as_input_error(exc, key, what) from exc
         if result is None:
             raise CrsError(f"{pred} failed for {what}")
         text = result[0]
@@ -209,10 +221,13 @@ class Session:
         return decoded
 
     @staticmethod
-    def _as_input_error(exc: PrologError, what: str) -> CrsError:
+    def _as_input_error(exc: PrologError, key: str, value: str) -> CrsError:
         """Bad-input Prolog errors (domain, type, syntax) become ParameterError."""
+        if exc.term.startswith("error(syntax_error("):
+            message = str(exc).removeprefix("Prolog error: ").splitlines()[0]
+            return ParameterError(key, f"{value!r} is not a Prolog term: {message}")
         if exc.term.startswith(_INPUT_ERRORS):
-            return ParameterError(what, str(exc))
+            return ParameterError(key, f"{value!r}: {exc}")
         return exc
 
     # -------------------------------------------------------------- lifetime
