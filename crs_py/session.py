@@ -81,8 +81,12 @@ class Session:
 
     Args:
         files: User skill files to consult after the library, in order.
-        library: Load the skill language (``crs.pl``). Tests of the bridge
-            itself pass ``False`` to run against small Prolog files.
+        library: ``True`` loads the skill language (``crs.pl`` of
+            :func:`library_dir`); a path loads that file instead; ``False``
+            loads none (tests of the bridge itself).
+        api_module: The module whose predicates (``crs_fsa_json/3``...)
+            the API methods call; a stand-in library used by tests has its
+            own module name.
 
     Raises:
         CrsError: Another Session is open in this process.
@@ -90,12 +94,19 @@ class Session:
     """
 
     def __init__(
-        self, files: Iterable[str | os.PathLike[str]] = (), *, library: bool = True
+        self,
+        files: Iterable[str | os.PathLike[str]] = (),
+        *,
+        library: bool | str | os.PathLike[str] = True,
+        api_module: str = "crs",
     ) -> None:
+        self._api_module = api_module
         self._engine = PrologEngine("Session")
         try:
-            if library:
+            if library is True:
                 self._engine.consult(library_dir() / LIBRARY_FILE, track=False)
+            elif library is not False:
+                self._engine.consult(Path(library), track=False)
             for path in files:
                 self.consult(path)
         except BaseException:
@@ -194,7 +205,7 @@ class Session:
             ParameterError: Unknown key or a value of the wrong domain.
         """
         try:
-            ok = self._engine.call("crs", "kb_set_param", [key, value], 0)
+            ok = self._engine.call(self._api_module, "kb_set_param", [key, value], 0)
         except PrologError as exc:
             raise self._as_input_error(exc, key, repr(value)) from exc
         if ok is None:
@@ -204,7 +215,7 @@ class Session:
         self, pred: str, args: Sequence[Value], key: str, what: str
     ) -> dict[str, Any]:
         try:
-            result = self._engine.call("crs", pred, args, 1)
+            result = self._engine.call(self._api_module, pred, args, 1)
         except PrologError as exc:
             raise self._as_input_error(exc, key, what) from exc
         if result is None:

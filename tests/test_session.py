@@ -1,0 +1,177 @@
+"""Tests of crs_py.session.Session with real SWI-Prolog.
+
+Tests using the ``session``/``stand_in`` fixtures fake the skill language:
+they load a small stand-in library (module ``crs_stand_in``, written to a tmp
+dir) to test the Session's own logic (JSON decoding, error mapping,
+lifetime) independently of it. The tests at the end run the real library
+from ``crs_py.prolog``.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from pathlib import Path
+from typing import Iterator
+
+import pytest
+
+from crs_py.errors import (
+    CrsError,
+    ParameterError,
+    PrologError,
+    SkillFileError,
+    UnknownSkillError,
+)
+from crs_py.session import LIBRARY_FILE, Session, library_dir
+
+STAND_IN = """\
+:- module(crs_stand_in, [op(1200, xfx, :=>), op(550, xfy, >>)]).
+:- dynamic param/2, user:rule_seen/1.
+param(gain, 1.0).
+crs_fsa_json(Name, Variant, Json) :-
+    must_be(oneof([new, legacy]), Variant),
+    term_string(T, Name),
+    (   T == approach_to
+    ->  format(atom(Json), '{"name":"~w","variant":"~w","states":10}', [Name, Variant])
+    ;   throw(error(existence_error(skill, T), _))
+    ).
+crs_reduce_json(Task, Json) :-
+    term_string(T, Task),
+    (   user:rule_seen(T)
+    ->  format(atom(Json), '{"process":"~w","kind":"skill","children":[]}', [Task])
+    ;   throw(error(existence_error(skill, T), _))
+    ).
+crs_kb_json(Json) :-
+    param(gain, G),
+    format(atom(Json), '{"gain":~w}', [G]).
+kb_set_param(K, V) :-
+    (   param(K, _)
+    ->  must_be(number, V), retractall(param(K, _)), assertz(param(K, V))
+    ;   throw(error(existence_error(parameter, K), _))
+    ).
+:- multifile user:term_expansion/2.
+user:term_expansion((H :=> _), user:rule_seen(H)).
+"""
+
+
+@pytest.fixture(scope="module")
+def stand_in(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("stand_in") / "crs_stand_in.pl"
+    path.write_text(STAND_IN)
+    return path
+
+
+def open_stand_in(stand_in: Path, files: tuple[Path, ...] = ()) -> Session:
+    return Session(files, library=stand_in, api_module="crs_stand_in")
+
+
+@pytest.fixture()
+def session(stand_in: Path) -> Iterator[Session]:
+    with open_stand_in(stand_in) as s:
+        yield s
+
+
+def test_library_dir_finds_the_package_data(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.delenv("CRS_PROLOG_DIR", raising=False)
+    path = library_dir()
+    assert (path / "fsa.pl").is_file()
+
+
+def test_library_dir_override_must_hold_crs_pl(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setenv("CRS_PROLOG_DIR", str(tmp_path))
+    with pytest.raises(CrsError, match="no crs.pl"):
+        library_dir()
+
+
+def test_fsa_json_is_decoded(session: Session) -> None:
+    got = session.fsa("approach_to", "legacy")
+    assert got == {"name": "approach_to", "variant": "legacy", "states": 10}
+
+
+def test_unknown_name_and_bad_input(session: Session) -> None:
+    with pytest.raises(UnknownSkillError) as info:
+        session.fsa("fly_to(d1)")
+    assert info.value.name == "fly_to(d1)"
+    with pytest.raises(ParameterError, match="variant"):
+        session.fsa("approach_to", "older")
+    with pytest.raises(ParameterError, match="not a Prolog term"):
+        session.fsa("fit(d1,")
+
+
+def test_user_rules_and_reduce(session: Session, tmp_path: Path) -> None:
+    skills = tmp_path / "mine.pl"
+    skills.write_text("my_touch(D) :=> approach_to(D) >> touch_to(D).\n")
+    with pytest.raises(UnknownSkillError):
+        session.reduce("my_touch(d2)")
+    session.consult(skills)
+    assert session.reduce("my_touch(d2)")["process"] == "my_touch(d2)"
+    assert session.files == [str(skills.resolve())]
+
+
+def test_kb_params(session: Session) -> None:
+    assert session.kb() == {"gain": 1.0}
+    session.kb_set_param("gain", 2.5)
+    assert session.kb() == {"gain": 2.5}
+    with pytest.raises(ParameterError) as info:
+        session.kb_set_param("no_such", 1)
+    assert info.value.key == "no_such"
+    with pytest.raises(ParameterError, match="gain"):
+        session.kb_set_param("gain", "high")
+
+
+def test_bad_file_in_constructor_closes_the_session(stand_in: Path, tmp_path: Path) -> None:
+    bad = tmp_path / "bad.pl"
+    bad.write_text("good(1).\nbad(X :=> y.\n")
+    with pytest.raises(SkillFileError) as info:
+        open_stand_in(stand_in, (bad,))
+    assert info.value.line == 2 and info.value.file == str(bad.resolve())
+    # the failed Session released the engine: a new one opens
+    with open_stand_in(stand_in) as s:
+        with pytest.raises(PrologError, match="existence_error"):
+            s.once("good(_)")
+
+
+def test_second_session_refused_and_reopen_resets(stand_in: Path, tmp_path: Path) -> None:
+    skills = tmp_path / "mine.pl"
+    skills.write_text("my_skill :=> approach_to(d1).\n")
+    first = open_stand_in(stand_in, (skills,))
+    try:
+        first.kb_set_param("gain", 9.0)
+        with pytest.raises(CrsError, match="already open"):
+            open_stand_in(stand_in)
+    finally:
+        first.close()
+    first.close()  # idempotent
+    with pytest.raises(CrsError, match="closed"):
+        first.fsa("approach_to")
+    with open_stand_in(stand_in) as second:
+        with pytest.raises(UnknownSkillError):
+            second.reduce("my_skill")  # the user file was unloaded
+        assert second.kb() == {"gain": 1.0}  # the library was reloaded
+
+
+def test_real_library_loads_and_answers() -> None:
+    """The real skill language from crs_py.prolog (no stand-in)."""
+    if not (library_dir() / LIBRARY_FILE).is_file():
+        pytest.fail(f"{LIBRARY_FILE} is missing from {library_dir()}")
+    with Session() as s:
+        assert s.fsa("approach_to")["states"] == 10
+        assert s.fsa("approach_to", "legacy")["states"] == 16
+        assert s.fsa("fit(d1,d2)")["states"] == 100
+        with pytest.raises(UnknownSkillError):
+            s.fsa("no_such_skill(d1)")
+        tree = s.reduce("peg_in_hole")
+        assert tree["children"]
+
+
+def test_real_library_with_user_rule(tmp_path: Path) -> None:
+    skills = tmp_path / "mine.pl"
+    skills.write_text(textwrap.dedent("""\
+        my_touch(D) :=> approach_to(D) >> touch_to(D).
+        """))
+    with Session([skills]) as s:
+        tree = s.reduce("my_touch(d2)")
+        assert "my_touch" in str(tree["process"])
+        assert tree["file"] == str(skills.resolve()) and tree["line"] == 1
