@@ -1,0 +1,517 @@
+:- module(crs,
+          [ op(1200, xfx, :=>),
+            op(550, xfy, >>),
+            crs_fsa_json/3,
+            crs_reduce_json/2,
+            crs_dry_run_json/4,
+            crs_kb_json/1,
+            crs_skills_json/1,
+            crs_exec_start/3,
+            crs_exec_tick_json/3,
+            crs_exec_tick/5,
+            crs_exec_info_json/2,
+            crs_exec_stop/1,
+            crs_parse_process/2,
+            reduce/2,
+            dry_run/4,
+            exec_start/3,
+            exec_tick/5,
+            exec_commands/2,
+            exec_status/2,
+            exec_events/2,
+            exec_tick_events/2,
+            exec_where/3,
+            exec_states/2,
+            exec_active/2,
+            kb_set_param/2,
+            kb_reset/0,
+            kb_param/2,
+            fsa_transition/6,
+            primitive/3
+          ]).
+
+/** <module> The Python-facing API of crs
+
+Loads the whole skill language (primitives, products, rule store, skill
+base, knowledge base, executor) and offers flat, JSON-text entry points
+for the Python bridge (pyswip returns compound terms as strings). Every
+predicate throws ISO error terms on bad input and prints nothing.
+
+Process texts are parsed with this module's operators. A bare name gets
+default directions: a one-argument skill `d2`, a two-argument one
+`d1, d2` (so 'fit' is fit(d1,d2)).
+*/
+
+:- use_module(library(error)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(pairs)).
+:- use_module(library(http/json)).
+:- use_module(fsa).
+:- use_module(product).
+:- use_module(skill_lang).
+:- use_module(skill_base).
+:- use_module(knowledge_base).
+:- use_module(executor).
+
+:- dynamic exec_handle/2.
+:- dynamic exec_counter/1.
+
+                 /*******************************
+                 *            PARSING           *
+                 *******************************/
+
+%!  crs_parse_process(+Text, -Process) is det.
+%
+%   Parse Text (atom or string) into a process term, adding default
+%   directions to a bare skill name.
+%
+%   @error syntax_error(...) for bad text
+%   @error existence_error(skill, Name) for an unknown bare name
+
+crs_parse_process(Text, Process) :-
+    text_term(Text, Term),
+    must_be(callable, Term),
+    default_dirs(Term, Process).
+
+text_term(Text, Term) :-
+    (   var(Text)
+    ->  instantiation_error(Text)
+    ;   text_to_string(Text, S),
+        term_string(Term, S, [module(crs), variable_names(_)])
+    ).
+
+default_dirs(Term, Process) :-
+    (   atom(Term),
+        \+ primitive(Term, _, _),
+        \+ skill_rule(Term, _, _, _)
+    ->  (   skill_rule(H, _, _, _), functor(H, Term, 1)
+        ->  Process =.. [Term, d2]
+        ;   skill_rule(H, _, _, _), functor(H, Term, 2)
+        ->  Process =.. [Term, d1, d2]
+        ;   skill_rule(H, _, _, _), functor(H, Term, 3)
+        ->  Process =.. [Term, d1, d2, d3]
+        ;   existence_error(skill, Term)
+        )
+    ;   Process = Term
+    ).
+
+term_text(Term, Text) :-
+    with_output_to(string(Text),
+                   write_term(Term, [quoted(true), numbervars(true), module(crs)])).
+
+state_text(State, Text) :-
+    format(string(Text), '~w', [State]).
+
+                 /*******************************
+                 *          AUTOMATA            *
+                 *******************************/
+
+%!  crs_fsa_json(+NameText, +Variant, -Json) is det.
+%
+%   JSON text of the automaton named NameText in Variant: a primitive
+%   ('position_to_s'), a control skill ('approach_to', 'approach_to(d1)')
+%   or the first stage of a skill or task ('fit(d1,d2)': the 100-state
+%   product of approach_to(d1) x keep_to_leave(d2)). Keys: name, variant,
+%   kind (primitive|control_skill|product), states (count), state_list,
+%   transitions [{from,input,to,output}], initial, success, fail, mode,
+%   directions, stages, skills, state_format.
+
+crs_fsa_json(NameText, Variant, Json) :-
+    check_variant(Variant),
+    text_term(NameText, Term0),
+    must_be(callable, Term0),
+    (   Term0 =.. [Prim|Args],
+        primitive(Prim, Quantity, Target),
+        ( Args == [] ; Args = [_] )
+    ->  primitive_json(Term0, Prim, Quantity, Target, Variant, Dict)
+    ;   default_dirs(Term0, Process),
+        process_json(Process, Variant, Dict)
+    ),
+    json_text(Dict, Json).
+
+primitive_json(Term, Prim, Quantity, Target, Variant, Dict) :-
+    primitive_automaton(Variant, Prim, States, Ts),
+    maplist(state_text, States, StateList),
+    maplist(prim_transition_json, Ts, TJs),
+    length(States, N),
+    term_text(Term, Name),
+    Dict = _{name: Name, variant: Variant, kind: primitive, states: N,
+             state_list: StateList, transitions: TJs, initial: [], success: [],
+             fail: [], mode: null, quantity: Quantity, target: Target,
+             directions: [], stages: [], skills: [], state_format: "State"}.
+
+prim_transition_json(t(S0, I, S, O), _{from: F, input: I, to: T, output: O}) :-
+    state_text(S0, F),
+    state_text(S, T).
+
+process_json(Process, Variant, Dict) :-
+    process_plan(Process, task(_, Skills)),
+    Skills = [skill(_, Stages, _)|_],
+    Stages = [stage(Label, Dirs)|_],
+    maplist(stage_label_text, Stages, StageNames),
+    findall(SN, ( member(skill(S, _, _), Skills), term_text(S, SN) ), SkillNames),
+    pairs_keys_values(Dirs, Ds, Entries),
+    maplist(entry_prims, Entries, Prims),
+    product_automaton(Variant, Prims, States, Ts),
+    length(States, N),
+    (   Dirs = [_]
+    ->  Kind = control_skill,
+        Unwrap = true,
+        Entries = [cs(_, _, Mode0, _, _, _)],
+        Mode = Mode0,
+        Format = "[Force,Position]"
+    ;   Kind = product,
+        Unwrap = false,
+        maplist(entry_mode_pair, Ds, Entries, ModePairs),
+        dict_pairs(Mode, _, ModePairs),
+        Format = "[[Force,Position] per direction in 'directions' order]"
+    ),
+    maplist(show_state(Unwrap), States, StateList),
+    maplist(product_transition_json(Unwrap), Ts, TJs),
+    include(all_in(Entries, initial), States, Init),
+    include(all_in(Entries, success), States, Succ),
+    include(any_in(Entries, fail), States, Fail),
+    maplist(show_state(Unwrap), Init, InitT),
+    maplist(show_state(Unwrap), Succ, SuccT),
+    maplist(show_state(Unwrap), Fail, FailT),
+    term_text(Label, Name),
+    term_text(Process, ProcName),
+    Dict = _{name: Name, process: ProcName, variant: Variant, kind: Kind,
+             states: N, state_list: StateList, transitions: TJs,
+             initial: InitT, success: SuccT, fail: FailT, mode: Mode,
+             directions: Ds, stages: StageNames, skills: SkillNames,
+             state_format: Format}.
+
+stage_label_text(stage(L, _), T) :-
+    term_text(L, T).
+
+entry_prims(cs(_, Prims, _, _, _, _), Prims).
+
+entry_mode_pair(D, cs(_, _, Mode, _, _, _), D-Mode).
+
+show_state(true, [S], T) :-
+    !,
+    state_text(S, T).
+show_state(_, S, T) :-
+    state_text(S, T).
+
+product_transition_json(Unwrap, t(S0, I, S, O), _{from: F, input: IT, to: T, output: OT}) :-
+    show_state(Unwrap, S0, F),
+    show_state(Unwrap, S, T),
+    maplist(in_pair, I, IP),
+    maplist(out_pair, O, OP),
+    show_state(Unwrap, IP, IT),
+    show_state(Unwrap, OP, OT).
+
+in_pair(in(F, P), [F, P]).
+out_pair(out(F, P), [F, P]).
+
+all_in(Entries, Which, States) :-
+    maplist(entry_has(Which), Entries, States).
+
+any_in(Entries, Which, States) :-
+    nth1(I, Entries, E),
+    nth1(I, States, S),
+    entry_has(Which, E, S),
+    !.
+
+entry_has(initial, cs(_, _, _, I, _, _), S) :- memberchk(S, I).
+entry_has(success, cs(_, _, _, _, X, _), S) :- memberchk(S, X).
+entry_has(fail, cs(_, _, _, _, _, F), S) :- memberchk(S, F).
+
+                 /*******************************
+                 *           REDUCTION          *
+                 *******************************/
+
+%!  crs_reduce_json(+TaskText, -Json) is det.
+%
+%   JSON text of the reduction tree of TaskText: nested objects
+%   {process, kind, file, line, children}; file/line are null for nodes
+%   that use no rule.
+
+crs_reduce_json(TaskText, Json) :-
+    crs_parse_process(TaskText, Process),
+    reduce(Process, Tree),
+    tree_json(Tree, Dict),
+    json_text(Dict, Json).
+
+tree_json(node(P, Kind, Where, Children), Dict) :-
+    term_text(P, PT),
+    (   Where = File:Line
+    ->  true
+    ;   File = null, Line = null
+    ),
+    maplist(tree_json, Children, CJ),
+    Dict = _{process: PT, kind: Kind, file: File, line: Line, children: CJ}.
+
+%!  crs_skills_json(-Json) is det.
+%
+%   JSON text listing every stored rule: [{head, body, kind, file, line}].
+
+crs_skills_json(Json) :-
+    findall(_{head: HT, body: BT, kind: K, file: F, line: L},
+            ( skill_rule(H, B, F, L),
+              copy_term(H-B, H1-B1),
+              numbervars(H1-B1, 0, _),
+              term_text(H1, HT),
+              term_text(B1, BT),
+              rule_kind(H, B, K) ),
+            List),
+    json_text(List, Json).
+
+rule_kind(H, _, K) :-
+    copy_term(H, H1),
+    term_variables(H1, Vs),
+    bind_dirs(Vs, [d1, d2, d3]),
+    (   catch(reduce(H1, node(_, K0, _, _)), _, fail)
+    ->  K = K0
+    ;   K = rule
+    ).
+
+bind_dirs([], _).
+bind_dirs([V|Vs], [D|Ds]) :-
+    !,
+    V = D,
+    bind_dirs(Vs, Ds).
+bind_dirs([_|Vs], []) :-
+    bind_dirs(Vs, []).
+
+                 /*******************************
+                 *            DRY RUN           *
+                 *******************************/
+
+%!  crs_dry_run_json(+TaskText, +Variant, +ScriptText, -Json) is det.
+%
+%   Dry run of TaskText (see dry_run/4). ScriptText is either Prolog text
+%   of the script (`[[d2-in(less,more)], ...]`) or JSON: a list of ticks,
+%   each an object `{"d2": ["less", "more"]}` ([ForceIn, PosIn]). Json has
+%   task, variant, ticks (tick 0 is the start), result and success.
+
+crs_dry_run_json(TaskText, Variant, ScriptText, Json) :-
+    crs_parse_process(TaskText, Task),
+    parse_script(ScriptText, Script),
+    dry_run(Task, Variant, Script, Trace),
+    maplist(trace_json, Trace, Items0),
+    append(Items, [result(Result)], Items0),
+    term_text(Result, RT),
+    (   Result == success -> Ok = true ; Ok = false ),
+    term_text(Task, TT),
+    json_text(_{task: TT, variant: Variant, ticks: Items, result: RT, success: Ok}, Json).
+
+trace_json(start(Skill, Phase, Cmds, Evs), D) :-
+    tick_json(0, Skill, Phase, [], Cmds, Evs, D).
+trace_json(tick(N, Skill, Phase, States, Cmds, Evs), D) :-
+    tick_json(N, Skill, Phase, States, Cmds, Evs, D).
+trace_json(result(R), result(R)).
+
+tick_json(N, Skill, Phase, States, Cmds, Evs, _{tick: N, skill: ST, phase: PT,
+                                               states: SD, commands: CD, events: ED}) :-
+    term_text(Skill, ST),
+    phase_text(Phase, PT),
+    states_dict(States, SD),
+    commands_dict(Cmds, CD),
+    maplist(event_text, Evs, ED).
+
+phase_text(stage(L), T) :- !, term_text(L, T).
+phase_text(P, T) :- term_text(P, T).
+
+states_dict(States, Dict) :-
+    findall(D-T, ( member(D-S, States), state_text(S, T) ), Pairs),
+    dict_pairs(Dict, _, Pairs).
+
+commands_dict(Cmds, Dict) :-
+    findall(D-_{mode: M, output: O, range: [PLo, PHi, FLo, FHi]},
+            member(D-cmd(M, O, range(PLo, PHi, FLo, FHi)), Cmds),
+            Pairs),
+    dict_pairs(Dict, _, Pairs).
+
+event_text(ev(_, E), T) :-
+    term_text(E, T).
+
+parse_script(Text, Script) :-
+    text_to_string(Text, S),
+    (   catch(json_text_term(S, JSON), _, fail)
+    ->  json_script(JSON, Script)
+    ;   term_string(Script, S, [module(crs)]),
+        must_be(list, Script)
+    ).
+
+json_script(JSON, Script) :-
+    must_be(list, JSON),
+    maplist(json_tick, JSON, Script).
+
+json_tick(json(Pairs), Tick) :-
+    !,
+    maplist(json_input, Pairs, Tick).
+json_tick(X, _) :-
+    domain_error(script_tick, X).
+
+json_input(D0=[F0, P0], D-in(F, P)) :-
+    !,
+    maplist(to_atom, [D0, F0, P0], [D, F, P]).
+json_input(X, _) :-
+    domain_error(script_input, X).
+
+to_atom(X, A) :-
+    (   atom(X) -> A = X ; atom_string(A, X) ).
+
+                 /*******************************
+                 *   HANDLE-BASED EXECUTION     *
+                 *******************************/
+
+%!  crs_exec_start(+TaskText, +Variant, -Id) is det.
+%
+%   Start TaskText for the real-time scheduler; Id (an integer) names the
+%   execution state kept in the Prolog database for crs_exec_tick_json/3.
+
+crs_exec_start(TaskText, Variant, Id) :-
+    crs_parse_process(TaskText, Task),
+    exec_start(Task, Variant, Exec),
+    (   retract(exec_counter(N0)) -> true ; N0 = 0 ),
+    Id is N0 + 1,
+    assertz(exec_counter(Id)),
+    assertz(exec_handle(Id, Exec)).
+
+%!  crs_exec_tick_json(+Id, +InputsText, -Json) is det.
+%
+%   One tick of execution Id. InputsText is Prolog text
+%   `[d2-in(less,more)]` or JSON `{"d2": ["less","more"]}`. Json is as
+%   crs_exec_info_json/2 after the tick.
+
+crs_exec_tick_json(Id, InputsText, Json) :-
+    text_to_string(InputsText, S),
+    (   catch(json_text_term(S, JSON), _, fail)
+    ->  json_tick(JSON, Inputs)
+    ;   term_string(Inputs, S, [module(crs)])
+    ),
+    exec_tick_id(Id, Inputs, Json).
+
+%!  crs_exec_tick(+Id, +Dirs, +ForceIns, +PosIns, -Json) is det.
+%
+%   As crs_exec_tick_json/3 with flat lists of atoms (or strings): Dirs
+%   `[d1,d2]`, ForceIns `[less,suit]`, PosIns `[more,suit]`.
+
+crs_exec_tick(Id, Dirs, ForceIns, PosIns, Json) :-
+    must_be(list, Dirs),
+    must_be(list, ForceIns),
+    must_be(list, PosIns),
+    maplist(flat_input, Dirs, ForceIns, PosIns, Inputs),
+    exec_tick_id(Id, Inputs, Json).
+
+flat_input(D0, F0, P0, D-in(F, P)) :-
+    maplist(to_atom, [D0, F0, P0], [D, F, P]).
+
+exec_tick_id(Id, Inputs, Json) :-
+    exec_by_id(Id, Exec0),
+    exec_tick(Exec0, Inputs, Exec, _, _),
+    retractall(exec_handle(Id, _)),
+    assertz(exec_handle(Id, Exec)),
+    exec_json(Exec, Json).
+
+%!  crs_exec_info_json(+Id, -Json) is det.
+%
+%   JSON of execution Id: tick, status (running|success|fail), reason,
+%   skill, phase, states, commands (per direction {mode, output,
+%   range [PLo,PHi,FLo,FHi] in m and N}), active (directions the next tick
+%   needs) and events (of the last tick).
+
+crs_exec_info_json(Id, Json) :-
+    exec_by_id(Id, Exec),
+    exec_json(Exec, Json).
+
+%!  crs_exec_stop(+Id) is det.
+%
+%   Forget execution Id.
+
+crs_exec_stop(Id) :-
+    retractall(exec_handle(Id, _)).
+
+exec_by_id(Id, Exec) :-
+    must_be(integer, Id),
+    (   exec_handle(Id, Exec)
+    ->  true
+    ;   existence_error(execution, Id)
+    ).
+
+exec_json(Exec, Json) :-
+    Exec = exec(_, _, _, _, Tick, _, _, _),
+    exec_status(Exec, Status),
+    status_parts(Status, ST, Reason),
+    exec_where(Exec, Skill, Phase),
+    exec_states(Exec, States),
+    exec_commands(Exec, Cmds),
+    exec_active(Exec, Active),
+    exec_tick_events(Exec, Evs),
+    term_text(Skill, SkT),
+    phase_text(Phase, PT),
+    states_dict(States, SD),
+    commands_dict(Cmds, CD),
+    pairs_keys(Active, ActiveDirs),
+    maplist(event_text, Evs, ET),
+    json_text(_{tick: Tick, status: ST, reason: Reason, skill: SkT, phase: PT,
+                states: SD, commands: CD, active: ActiveDirs, events: ET}, Json).
+
+status_parts(running, running, null).
+status_parts(done(success), success, null).
+status_parts(done(fail(R)), fail, RT) :-
+    term_text(R, RT).
+
+                 /*******************************
+                 *        KNOWLEDGE BASE        *
+                 *******************************/
+
+%!  crs_kb_json(-Json) is det.
+%
+%   JSON text of the knowledge base for the simulator: params, parts,
+%   functional_elements (dimensions in mm, poses in T in mm), landmarks
+%   (point_mm in T, ranges_m per direction), force_levels (N), refinement.
+
+crs_kb_json(Json) :-
+    findall(K-V, kb_param(K, V), ParamPairs),
+    dict_pairs(Params, _, ParamPairs),
+    findall(_{name: P, attributes: AD},
+            ( part(P, Attrs), attrs_dict(Attrs, AD) ), Parts),
+    findall(_{part: P, name: E, type: T, attributes: AD},
+            ( functional_element(P, E, T, Attrs), attrs_dict(Attrs, AD) ), Elems),
+    findall(_{name: L, point_mm: Pt, description: Desc, ranges_m: RD},
+            ( landmark(L, Pt, Desc0), atom_string(Desc0, Desc),
+              findall(D-[Lo, Hi],
+                      ( member(D, [d1, d2, d3]),
+                        catch(landmark_range(L, D, Lo, Hi), error(existence_error(_, _), _), fail) ),
+                      RP),
+              dict_pairs(RD, _, RP) ),
+            Landmarks),
+    findall(Lv-[Lo, Hi],
+            ( member(Lv, [contact, pressing, butting, seating]), force_range(Lv, Lo, Hi) ),
+            FP),
+    dict_pairs(Forces, _, FP),
+    refine(affix(shaft, hole), Skills),
+    maplist(term_text, Skills, SkillTexts),
+    json_text(_{ params: Params, parts: Parts, functional_elements: Elems,
+                 landmarks: Landmarks, force_levels_n: Forces,
+                 refinement: _{ 'affix(shaft,hole)': SkillTexts },
+                 frame: "T: origin hole centre on the top surface of part_a; z (d2) hole axis out of the hole; x (d1) toward the approach landmark; y (d3) = z cross x" },
+              Json).
+
+attrs_dict(Attrs, Dict) :-
+    maplist(attr_pair, Attrs, Pairs),
+    dict_pairs(Dict, _, Pairs).
+
+attr_pair(Attr, K-V) :-
+    Attr =.. [K, V0],
+    (   atom(V0)
+    ->  V = V0
+    ;   V = V0
+    ).
+
+                 /*******************************
+                 *             JSON             *
+                 *******************************/
+
+json_text_term(S, JSON) :-
+    atom_string(A, S),
+    atom_json_term(A, JSON, []).
+
+json_text(Term, Json) :-
+    with_output_to(atom(Json), json_write_dict(current_output, Term, [width(0)])).
