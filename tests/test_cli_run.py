@@ -71,3 +71,72 @@ def test_out_that_is_a_file_exits_2(tmp_path: Path) -> None:
     target.write_text("x")
     proc = crs("run", "peg_in_hole", "--out", str(target))
     assert proc.returncode == 2 and "not a directory" in proc.stderr
+
+
+def _json_run(*extra: str) -> tuple[int, dict]:
+    proc = crs("run", "peg_in_hole", "--controller", "scripted", "--json", *extra)
+    assert proc.returncode in (0, 1), proc.stderr
+    report = json.loads(proc.stdout)
+    assert proc.returncode == (0 if report["success"] else 1)
+    return proc.returncode, report
+
+
+def test_json_summary_and_same_seed_repeats_exactly() -> None:
+    args = ("--time-limit", "1.2", "--seed", "3")
+    _, first = _json_run(*args)
+    for key in ("success", "reason", "sim_time_s", "peak_force_n", "insertion_depth_mm",
+                "steps", "scenario"):
+        assert key in first
+    assert first["scenario"]["seed"] == 3
+    assert 0.0 < first["sim_time_s"] <= 1.2 + 1e-9
+    _, second = _json_run(*args)
+    assert second == first
+    _, other = _json_run("--time-limit", "1.2", "--seed", "4")
+    assert other["scenario"]["seed"] == 4
+
+
+def test_scenario_file_and_set_precedence(tmp_path: Path) -> None:
+    path = tmp_path / "s.toml"
+    path.write_text("seed = 11\nnoise_n = 0.5\nfriction = 0.4\n", encoding="utf-8")
+    _, report = _json_run("--scenario", str(path), "--set", "friction=0.2",
+                          "--time-limit", "0.3")
+    sc = report["scenario"]
+    assert (sc["seed"], sc["noise_n"], sc["friction"]) == (11, 0.5, 0.2)
+    _, report = _json_run("--scenario", str(path), "--seed", "12", "--time-limit", "0.3")
+    assert report["scenario"]["seed"] == 12
+
+
+def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
+    from PIL import Image
+
+    out = tmp_path / "run1"
+    proc = crs("run", "peg_in_hole", "--time-limit", "1.5", "--out", str(out))
+    assert proc.returncode in (0, 1), proc.stderr
+    assert "peg_in_hole" in proc.stdout and "peak force" in proc.stdout
+    lines = (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()
+    ticks = [json.loads(line) for line in lines]
+    assert len(ticks) >= 0.9 * 1.5 * 250  # one line per control tick
+    times = [t["t_s"] for t in ticks]
+    assert times == sorted(times) and times[0] > 0
+    for key in ("t_s", "p_TTool_T", "F_Tool_T", "commands", "qualitative", "process"):
+        assert key in ticks[0]
+    assert len(ticks[0]["p_TTool_T"]) == 3 and len(ticks[0]["F_Tool_T"]) == 6
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["sim_time_s"] == pytest.approx(times[-1], abs=0.01)
+    with Image.open(out / "plot.png") as im:
+        assert im.format == "PNG" and im.size[0] >= 400
+    with Image.open(out / "final.png") as im:
+        assert im.format == "PNG"
+        final = im.convert("RGB")
+    # The final picture shows the scene (not a blank frame): many distinct colours.
+    import numpy as np
+
+    pixels = np.asarray(final.resize((64, 48))).reshape(-1, 3)
+    assert len(np.unique(pixels, axis=0)) > 20
+    with Image.open(out / "run.gif") as im:
+        assert im.format == "GIF" and im.size == (320, 240)
+        assert 1 < im.n_frames <= 80
+    # The run can be repeated from the scenario it wrote.
+    _, again = _json_run("--scenario", str(out / "scenario.toml"), "--time-limit", "1.5")
+    assert again["peak_force_n"] == summary["peak_force_n"]
+    assert again["scenario"] == summary["scenario"]

@@ -166,3 +166,39 @@ def test_plot_png(tmp_path: Path) -> None:
         assert im.format == "PNG" and im.size[0] >= 400
     with pytest.raises(InputError, match="without a trace"):
         plot_run(RunResult(False, "timeout", 1.0, 0.0, 0.0), tmp_path / "x.png")
+
+
+def test_snapshot_restore_redraws_the_same_picture(tmp_path: Path) -> None:
+    """A snapshot restored into a rebuilt scene renders the same as the original."""
+    from crs_sim.render import restore, snapshot
+
+    def build() -> tuple[int, int]:
+        client = p.connect(p.DIRECT)
+        p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=client)
+        p.loadURDF("plane.urdf", physicsClientId=client)
+        arm = p.loadURDF("xarm/xarm6_robot.urdf", [0.3, 0.0, 0.0], useFixedBase=True,
+                         physicsClientId=client)
+        return client, arm
+
+    X_WT = ([0.0, 0.0, 0.1], [0.0, 0.0, 0.0, 1.0])
+    a, arm_a = build()
+    try:
+        for j in range(p.getNumJoints(arm_a, physicsClientId=a)):
+            p.resetJointState(arm_a, j, 0.3 * j, physicsClientId=a)
+        snap = snapshot(a)
+        original = render_rgb(a, X_WT, (96, 72), Camera(p_TEye_T=(0.6, -0.6, 0.5)))
+    finally:
+        p.disconnect(physicsClientId=a)
+    b, _ = build()
+    try:
+        untouched = render_rgb(b, X_WT, (96, 72), Camera(p_TEye_T=(0.6, -0.6, 0.5)))
+        restore(b, snap)
+        redrawn = render_rgb(b, X_WT, (96, 72), Camera(p_TEye_T=(0.6, -0.6, 0.5)))
+        assert np.array_equal(redrawn, original)
+        assert not np.array_equal(untouched, original)
+        from crs_py.errors import SimError
+        p.loadURDF("plane.urdf", [5, 5, 0], physicsClientId=b)
+        with pytest.raises(SimError, match="bodies"):
+            restore(b, snap)
+    finally:
+        p.disconnect(physicsClientId=b)

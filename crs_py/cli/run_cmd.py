@@ -121,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
         ticks_in_limit = args.time_limit_s * scenario.control_hz
         every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
         recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
-        observer = _FinalFrameObserver(recorder)
+        observer = _FinalFrameObserver(recorder, scenario)
 
     result = controller(scenario, trace=out_dir is not None, observer=observer,
                         gui=args.gui, time_limit_s=args.time_limit_s)
@@ -139,40 +139,53 @@ def run(args: argparse.Namespace) -> int:
 
 
 class _FinalFrameObserver:
-    """Feeds the GIF recorder every tick and keeps the newest picture-worthy state.
+    """Feeds the GIF recorder every tick and keeps what the final picture needs.
 
-    The final picture must show the state after the last tick, but the world
-    may be closed once the controller returns. So this observer renders the
-    newest tick's picture lazily: it remembers the world, and after the run
-    renders it if the world is still connected, else falls back to the newest
-    GIF frame.
+    The final picture must show the state after the last tick, but the
+    controller closes its world when it returns, and the observer cannot know
+    which tick is the last. So every tick this records a kinematic snapshot of
+    the world (each body's pose and joint positions, a few microseconds); after
+    the run it rebuilds the world from the same scenario (same seed, so the
+    same part poses), restores the snapshot and renders that.
     """
 
-    def __init__(self, recorder: Any) -> None:
+    def __init__(self, recorder: Any, scenario: Scenario) -> None:
         self.recorder = recorder
-        self.world: Any = None
+        self.scenario = scenario
+        self.last: Any = None
+        self.last_captured = False
 
     def __call__(self, world: Any, tick: TickRecord) -> None:
-        self.world = world
+        from crs_sim.render import snapshot
+
+        before = len(self.recorder.frames), self.recorder.every
         self.recorder(world, tick)
+        self.last_captured = (len(self.recorder.frames), self.recorder.every) != before
+        self.last = snapshot(world.client)
 
     def final_frame(self, size: tuple[int, int]) -> Any:
-        """RGB picture of the final state (None when nothing was observed)."""
-        import pybullet as p
+        """RGB picture of the state after the last tick (None when nothing was observed)."""
+        from crs_sim.render import render_rgb, restore
+        from crs_sim.world import World
 
-        from crs_sim.render import render_rgb
+        if self.last is None:
+            return None
+        world = World(self.scenario, gui=False)
+        try:
+            restore(world.client, self.last)
+            return render_rgb(world.client, world.X_WT, size, self.recorder.camera)
+        finally:
+            world.close()
 
-        if self.world is not None and p.isConnected(physicsClientId=self.world.client):
-            return render_rgb(self.world.client, self.world.X_WT, size, self.recorder.camera)
-        return self.recorder.frames[-1] if self.recorder.frames else None
-
-    def finish(self) -> None:
-        """Add the final state as the GIF's last frame when the world is still open."""
-        import pybullet as p
-
-        if self.world is not None and p.isConnected(physicsClientId=self.world.client):
-            if (self.recorder.ticks - 1) % self.recorder.every != 0:
-                self.recorder.capture(self.world)
+    def finish(self, final_small: Any) -> None:
+        """Make the GIF end on the final state (unless the last tick is its last frame)."""
+        frames = self.recorder.frames
+        if final_small is None or self.last_captured:
+            return
+        if len(frames) >= self.recorder.max_frames:
+            frames[-1] = final_small
+        else:
+            frames.append(final_small)
 
 
 def _prepare_out(path: str) -> Path:
@@ -203,13 +216,21 @@ def _write_artefacts(out: Path, scenario: Scenario, result: RunResult,
     (out / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
     if result.trace:
         plot_run(result, out / "plot.png", force_limit_n=scenario.force_limit_n)
-    observer.finish()
     final = observer.final_frame(FINAL_SIZE)
     if final is not None:
         save_png(final, out / "final.png")
+        observer.finish(_shrink(final, GIF_SIZE))
     frames = observer.recorder.frames
     if frames:
         save_gif(frames, out / "run.gif", observer.recorder.frame_ms(scenario.control_hz))
+
+
+def _shrink(rgb: Any, size: tuple[int, int]) -> Any:
+    """An RGB picture resized to ``size`` (width, height)."""
+    import numpy as np
+    from PIL import Image
+
+    return np.asarray(Image.fromarray(rgb, mode="RGB").resize(size, Image.Resampling.LANCZOS))
 
 
 def _readable(report: dict[str, Any], out_dir: Path | None) -> str:

@@ -213,3 +213,51 @@ class FrameRecorder:
         """Frame display time that plays the run at about real time, clamped, ms."""
         ms = int(round(1000.0 * self.every / control_hz))
         return max(minimum_ms, min(maximum_ms, ms))
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """The kinematic state of every body of a PyBullet client, enough to redraw it.
+
+    Attributes:
+        bodies: Per body, in client order: ``(unique id, base position in W (m),
+            base quaternion xyzw, joint positions (rad or m))``.
+    """
+
+    bodies: tuple[tuple[int, tuple[float, ...], tuple[float, ...], tuple[float, ...]], ...]
+
+
+def snapshot(client: int) -> Snapshot:
+    """Record every body's base pose and joint positions (a few microseconds per body)."""
+    bodies = []
+    for i in range(p.getNumBodies(physicsClientId=client)):
+        uid = p.getBodyUniqueId(i, physicsClientId=client)
+        pos, orn = p.getBasePositionAndOrientation(uid, physicsClientId=client)
+        n = p.getNumJoints(uid, physicsClientId=client)
+        joints: tuple[float, ...] = ()
+        if n:
+            states = p.getJointStates(uid, list(range(n)), physicsClientId=client)
+            joints = tuple(float(s[0]) for s in states)
+        bodies.append((uid, tuple(pos), tuple(orn), joints))
+    return Snapshot(tuple(bodies))
+
+
+def restore(client: int, snap: Snapshot) -> None:
+    """Put every body of ``client`` where ``snap`` saw it (no physics step).
+
+    The client must hold the same bodies (as a world rebuilt from the same
+    scenario does).
+
+    Raises:
+        SimError: the bodies differ in number or joint count.
+    """
+    count = p.getNumBodies(physicsClientId=client)
+    if count != len(snap.bodies):
+        raise SimError(f"cannot restore a snapshot of {len(snap.bodies)} bodies "
+                       f"into a world of {count}")
+    for uid, pos, orn, joints in snap.bodies:
+        if p.getNumJoints(uid, physicsClientId=client) != len(joints):
+            raise SimError(f"cannot restore body {uid}: joint count differs")
+        p.resetBasePositionAndOrientation(uid, list(pos), list(orn), physicsClientId=client)
+        for j, q in enumerate(joints):
+            p.resetJointState(uid, j, q, physicsClientId=client)
