@@ -214,9 +214,12 @@ held_command(Ranges, D-cs(_, _, Mode, _, _, _), D-cmd(Mode, hold, Range)) :-
                  *            STEPPING          *
                  *******************************/
 
-phase_entries(cur(_, Stages, _, _, _, _, _), stage(K), Dirs) :-
+phase_entries(Cur, Phase, Entries) :-
+    phase_entries_(Phase, Cur, Entries).
+
+phase_entries_(stage(K), cur(_, Stages, _, _, _, _, _), Dirs) :-
     nth1(K, Stages, stage(_, Dirs)).
-phase_entries(_, adjust(_, Entry, _, _), [Entry]).
+phase_entries_(adjust(_, Entry, _, _), _, [Entry]).
 
 step_current(V, Tick, Inputs, Cur0, Cur) :-
     Cur0 = cur(S, Stages, G, R, Phase, States0, N),
@@ -226,7 +229,7 @@ step_current(V, Tick, Inputs, Cur0, Cur) :-
 
 step_dir(V, Tick, Inputs, Phase, D-cs(CS, prims(Pos, Force), _, _, _, _), States0, States) :-
     input_for(Tick, Inputs, D, CS, Phase, In),
-    select(D-S0, States0, Rest),
+    selectchk(D-S0, States0, Rest),
     cs_step(V, Pos, Force, S0, In, S, _),
     States = [D-S|Rest1],
     Rest1 = Rest.
