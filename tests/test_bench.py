@@ -21,8 +21,11 @@ def test_bench_sim_json_keys_and_positive_numbers() -> None:
         rate = report[situation]
         assert rate["ticks"] == 40
         for key in ("ticks_per_s", "bare_steps_per_s", "bare_ticks_per_s", "ratio",
-                    "realtime_factor"):
+                    "realtime_factor", "sensor_us", "command_us", "advance_us"):
             assert rate[key] > 0, (situation, key)
+        # The three timed parts fit in a tick's wall time.
+        parts_s = (rate["sensor_us"] + rate["command_us"] + rate["advance_us"]) * 1e-6
+        assert parts_s <= 1.05 / rate["ticks_per_s"]
         assert rate["bare_ticks_per_s"] == round(rate["bare_steps_per_s"] / 4, 1) or \
             abs(rate["bare_ticks_per_s"] - rate["bare_steps_per_s"] / 4) < 0.1
     # The contact bench really presses (4-6 N target); the free one touches nothing.

@@ -140,3 +140,12 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
     _, again = _json_run("--scenario", str(out / "scenario.toml"), "--time-limit", "1.5")
     assert again["peak_force_n"] == summary["peak_force_n"]
     assert again["scenario"] == summary["scenario"]
+
+
+def test_gui_without_display_exits_2() -> None:
+    import os
+
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    proc = subprocess.run([str(CRS), "run", "peg_in_hole", "--gui"], capture_output=True,
+                          text=True, timeout=60, cwd=str(REPO), env=env)
+    assert proc.returncode == 2 and "DISPLAY" in proc.stderr

@@ -66,12 +66,14 @@ def run_sim(args: argparse.Namespace) -> int:
           f"{scenario.control_hz:g} Hz control, {scenario.physics_hz:g} Hz physics "
           f"({scenario.steps_per_tick} steps per tick)")
     print(f"{'':10} {'ticks/s':>10} {'bare steps/s':>13} {'bare ticks/s':>13} "
-          f"{'ratio':>7} {'x realtime':>11} {'mean |F| N':>11}")
+          f"{'ratio':>7} {'x realtime':>11} {'mean |F| N':>11} "
+          f"{'sensor us':>10} {'command us':>11} {'physics us':>11}")
     for name, rate in rates.items():
         d = rate.to_dict()
         print(f"{name:10} {d['ticks_per_s']:10.0f} {d['bare_steps_per_s']:13.0f} "
               f"{d['bare_ticks_per_s']:13.0f} {d['ratio']:7.3f} {d['realtime_factor']:11.1f} "
-              f"{d['mean_force_n']:11.2f}")
-    print("ratio = ticks/s over bare ticks/s (bare steps/s / steps per tick): "
-          "the share of a tick spent in physics")
+              f"{d['mean_force_n']:11.2f} {d['sensor_us']:10.1f} {d['command_us']:11.1f} "
+              f"{d['advance_us']:11.1f}")
+    print("ratio = ticks/s over bare ticks/s (bare steps/s / steps per tick); "
+          "sensor/command/physics us = mean wall time per tick of each part")
     return 0

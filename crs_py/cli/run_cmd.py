@@ -18,6 +18,7 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any, Callable, Protocol
@@ -109,6 +110,10 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.time_limit_s) and args.time_limit_s > 0.0):
         raise InputError(f"--time-limit must be a positive number of seconds, "
                          f"got {args.time_limit_s!r}")
+    if args.gui and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("--gui needs a display, and DISPLAY is not set "
+                         "(run without --gui, or use --out DIR for pictures)")
     scenario = build_scenario(args)
     out_dir = _prepare_out(args.out) if args.out else None
     controller = CONTROLLERS[args.controller]

@@ -2,7 +2,8 @@
 
 A control tick is one Sensor read, one Robot command (inverse kinematics and
 motor targets) and ``physics_hz / control_hz`` physics steps, as every
-controller runs it (:meth:`crs_sim.cell.Cell.tick`). Two situations are
+controller runs it (:meth:`crs_sim.cell.Cell.tick`; the bench calls the three
+parts itself to time each). Two situations are
 measured, each beside the bare physics step rate (``pybullet.stepSimulation``
 alone) measured in the same situation and the same process:
 
@@ -48,6 +49,9 @@ class Rate:
         steps_per_tick: Physics steps per control tick.
         control_hz: The control rate, Hz (for the real-time factor).
         mean_force_n: Mean measured contact force magnitude over the timed ticks, N.
+        sensor_s: Mean wall time per tick of the Sensor read, s.
+        command_s: Mean wall time per tick of the Robot command (with IK), s.
+        advance_s: Mean wall time per tick of the physics advance, s.
     """
 
     ticks: int
@@ -56,6 +60,9 @@ class Rate:
     steps_per_tick: int
     control_hz: float
     mean_force_n: float
+    sensor_s: float
+    command_s: float
+    advance_s: float
 
     @property
     def bare_ticks_per_s(self) -> float:
@@ -82,6 +89,9 @@ class Rate:
             "ratio": round(self.ratio, 4),
             "realtime_factor": round(self.realtime_factor, 2),
             "mean_force_n": round(self.mean_force_n, 3),
+            "sensor_us": round(self.sensor_s * 1e6, 1),
+            "command_us": round(self.command_s * 1e6, 1),
+            "advance_us": round(self.advance_s * 1e6, 1),
         }
 
 
@@ -114,15 +124,32 @@ _DESCEND: dict[str, dict[str, Any]] = {
 }
 
 
-def _timed_ticks(cell: Cell, ticks: int, command: Any) -> tuple[float, float]:
-    """Run ``ticks`` control ticks; returns (ticks per second, mean |F| in N)."""
+def _timed_ticks(cell: Cell, ticks: int, command: Any) -> tuple[float, float, tuple[float, float, float]]:
+    """Run ``ticks`` control ticks as :meth:`Cell.tick` does, timing each part.
+
+    Returns:
+        Ticks per second, mean |F| (N), and the mean wall time per tick of the
+        sensor read, the robot command and the physics advance (s).
+    """
     forces = np.empty(ticks)
-    t0 = time.perf_counter()
+    parts = np.zeros(3)
+    clock = time.perf_counter
+    sensor, robot, library = cell.sensor, cell.robot, cell.library
+    t0 = clock()
     for k in range(ticks):
-        reading, _ = cell.tick(command(k))
+        cmd = command(k)
+        a = clock()
+        reading = sensor.read()
+        b = clock()
+        robot.command(cmd, reading)
+        c = clock()
+        library.advance()
+        d = clock()
+        parts += (b - a, c - b, d - c)
         forces[k] = reading.force_magnitude_n
-    elapsed = max(time.perf_counter() - t0, 1e-9)
-    return ticks / elapsed, float(forces.mean())
+    elapsed = max(clock() - t0, 1e-9)
+    per = parts / ticks
+    return ticks / elapsed, float(forces.mean()), (float(per[0]), float(per[1]), float(per[2]))
 
 
 def bench_sim(scenario: Scenario | None = None, ticks: int = 2000) -> dict[str, Rate]:
@@ -150,9 +177,10 @@ def bench_sim(scenario: Scenario | None = None, ticks: int = 2000) -> dict[str, 
         client = cell.world.client
         # Free: the shaft moves in the air above the surface.
         cell.settle(10)
-        free_tps, free_f = _timed_ticks(cell, ticks, _free_command)
+        free_tps, free_f, free_parts = _timed_ticks(cell, ticks, _free_command)
         free_bare = _bare_steps_per_s(client, ticks * n)
-        results["free"] = Rate(ticks, free_tps, free_bare, n, scenario.control_hz, free_f)
+        results["free"] = Rate(ticks, free_tps, free_bare, n, scenario.control_hz, free_f,
+                               *free_parts)
         # Contact: descend until the surface pushes back, settle, then press.
         descend_ticks = int(0.1 / FREE_SPEED_M_S * scenario.control_hz)  # 10 cm at most
         for _ in range(descend_ticks):
@@ -163,10 +191,10 @@ def bench_sim(scenario: Scenario | None = None, ticks: int = 2000) -> dict[str, 
             raise SimError("bench: the shaft never touched the surface while descending")
         for _ in range(int(0.2 * scenario.control_hz)):
             cell.tick(_PRESS)
-        contact_tps, contact_f = _timed_ticks(cell, ticks, lambda k: _PRESS)
+        contact_tps, contact_f, contact_parts = _timed_ticks(cell, ticks, lambda k: _PRESS)
         contact_bare = _bare_steps_per_s(client, ticks * n)
         results["contact"] = Rate(ticks, contact_tps, contact_bare, n,
-                                  scenario.control_hz, contact_f)
+                                  scenario.control_hz, contact_f, *contact_parts)
     finally:
         cell.close()
     return results
