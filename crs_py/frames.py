@@ -1,0 +1,193 @@
+"""The Coordinate transformation process: poses, the task frame T and its transforms.
+
+Poses are 4x4 homogeneous matrices ``X_AB`` (the pose of frame B in frame A, as
+in Drake's monogram notation), or ``(p, q)`` pairs with ``q`` a unit quaternion
+in PyBullet's ``(x, y, z, w)`` order. Every function here is pure numpy.
+
+Frames: W world, B robot base, T task frame (origin at the hole centre on
+part a's top surface, z = d2 out of the hole, x = d1 toward the approach
+landmark), Tool the shaft-bottom centre (z along the shaft toward the wrist),
+S the wrist force/torque sensor.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+Mat = NDArray[np.float64]
+
+#: Task-frame direction names in axis order (x, y, z of T).
+DIRECTIONS: tuple[str, str, str] = ("d1", "d3", "d2")
+#: Axis index of each direction in T.
+AXIS: dict[str, int] = {"d1": 0, "d3": 1, "d2": 2}
+
+
+def quat_to_matrix(q_xyzw: Sequence[float]) -> Mat:
+    """The 3x3 rotation of a quaternion (x, y, z, w); normalises it first."""
+    x, y, z, w = (float(v) for v in q_xyzw)
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    if n == 0.0:
+        raise ValueError("zero quaternion")
+    x, y, z, w = x / n, y / n, z / n, w / n
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
+
+
+def matrix_to_quat(R: Mat) -> tuple[float, float, float, float]:
+    """The quaternion (x, y, z, w, with w >= 0) of a 3x3 rotation matrix."""
+    m = np.asarray(R, dtype=float)[:3, :3]
+    tr = m[0, 0] + m[1, 1] + m[2, 2]
+    if tr > 0.0:
+        s = 2.0 * math.sqrt(tr + 1.0)
+        w, x = 0.25 * s, (m[2, 1] - m[1, 2]) / s
+        y, z = (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s
+    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2])
+        w, x = (m[2, 1] - m[1, 2]) / s, 0.25 * s
+        y, z = (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s
+    elif m[1, 1] > m[2, 2]:
+        s = 2.0 * math.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2])
+        w, x = (m[0, 2] - m[2, 0]) / s, (m[0, 1] + m[1, 0]) / s
+        y, z = 0.25 * s, (m[1, 2] + m[2, 1]) / s
+    else:
+        s = 2.0 * math.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1])
+        w, x = (m[1, 0] - m[0, 1]) / s, (m[0, 2] + m[2, 0]) / s
+        y, z = (m[1, 2] + m[2, 1]) / s, 0.25 * s
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    return (x / n, y / n, z / n, w / n)
+
+
+def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Mat:
+    """Rotation ``Rz(yaw) Ry(pitch) Rx(roll)`` (PyBullet's Euler convention), radians."""
+    cr, sr = math.cos(roll), math.sin(roll)
+    cp, sp = math.cos(pitch), math.sin(pitch)
+    cy, sy = math.cos(yaw), math.sin(yaw)
+    Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
+    return Rz @ Ry @ Rx
+
+
+def make_pose(p: Sequence[float], R: Mat | None = None) -> Mat:
+    """A 4x4 pose from a position (m) and a 3x3 rotation (identity when None)."""
+    X = np.eye(4)
+    if R is not None:
+        X[:3, :3] = np.asarray(R, dtype=float)[:3, :3]
+    X[:3, 3] = np.asarray(p, dtype=float)
+    return X
+
+
+def pose_from_pq(p: Sequence[float], q_xyzw: Sequence[float]) -> Mat:
+    """A 4x4 pose from a position (m) and a quaternion (x, y, z, w)."""
+    return make_pose(p, quat_to_matrix(q_xyzw))
+
+
+def pose_to_pq(X: Mat) -> tuple[tuple[float, float, float], tuple[float, float, float, float]]:
+    """The position (m) and quaternion (x, y, z, w) of a 4x4 pose."""
+    p = X[:3, 3]
+    return (float(p[0]), float(p[1]), float(p[2])), matrix_to_quat(X[:3, :3])
+
+
+def inverse(X_AB: Mat) -> Mat:
+    """``X_BA`` from ``X_AB`` (rigid inverse, no general matrix inversion)."""
+    R = X_AB[:3, :3]
+    X = np.eye(4)
+    X[:3, :3] = R.T
+    X[:3, 3] = -R.T @ X_AB[:3, 3]
+    return X
+
+
+def translation(p: Sequence[float]) -> Mat:
+    """A pure translation pose, m."""
+    return make_pose(p)
+
+
+def cross3(a: Sequence[float], b: Sequence[float]) -> NDArray[np.float64]:
+    """The cross product of two 3-vectors (faster than ``numpy.cross`` for one pair)."""
+    ax, ay, az = float(a[0]), float(a[1]), float(a[2])
+    bx, by, bz = float(b[0]), float(b[1]), float(b[2])
+    return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
+
+
+def rotate_wrench(R_AB: Mat, F_B: Sequence[float]) -> NDArray[np.float64]:
+    """Re-express a wrench (fx, fy, fz, tx, ty, tz) from frame B's axes in frame A's axes.
+
+    The reference point is unchanged; only the axes rotate.
+    """
+    F = np.asarray(F_B, dtype=float)
+    return np.concatenate([R_AB @ F[:3], R_AB @ F[3:]])
+
+
+def shift_wrench(F: Sequence[float], p_PQ: Sequence[float]) -> NDArray[np.float64]:
+    """Move a wrench's reference point from P to Q (same axes): ``tau_Q = tau_P - p_PQ x f``."""
+    w = np.asarray(F, dtype=float)
+    f = w[:3]
+    tau = w[3:] - cross3(p_PQ, f)
+    return np.concatenate([f, tau])
+
+
+def rotation_angle(R_AB: Mat) -> float:
+    """The angle of a rotation matrix, radians in [0, pi]."""
+    c = 0.5 * (float(np.trace(np.asarray(R_AB)[:3, :3])) - 1.0)
+    return math.acos(max(-1.0, min(1.0, c)))
+
+
+@dataclass
+class TaskFrames:
+    """The transforms between T, Tool and robot base B, as the robot believes them.
+
+    ``X_WT`` is the *nominal* task frame (from part a's nominal pose, never the
+    world's true pose). ``X_BTool`` is updated from every pose reading.
+
+    Attributes:
+        X_WB: Robot base in the world.
+        X_WT: Nominal task frame in the world.
+        X_BTool: Last known tool pose in the base frame.
+    """
+
+    X_WB: Mat
+    X_WT: Mat
+    X_BTool: Mat = field(default_factory=lambda: np.eye(4))
+
+    @property
+    def X_BT(self) -> Mat:
+        """Task frame in the robot base."""
+        return inverse(self.X_WB) @ self.X_WT
+
+    @property
+    def X_TB(self) -> Mat:
+        """Robot base in the task frame."""
+        return inverse(self.X_BT)
+
+    @property
+    def X_TTool(self) -> Mat:
+        """Tool pose in the task frame (from the last update)."""
+        return self.X_TB @ self.X_BTool
+
+    def update(self, X_BTool: Mat) -> None:
+        """Record a new tool pose reading (the robot moved)."""
+        self.X_BTool = np.array(X_BTool, dtype=float)
+
+    def tool_in_T(self, X_BTool: Mat) -> Mat:
+        """A tool pose in B re-expressed in T."""
+        return self.X_TB @ X_BTool
+
+    def tool_in_B(self, X_TTool: Mat) -> Mat:
+        """A tool pose in T re-expressed in B (what the robot library is commanded)."""
+        return self.X_BT @ X_TTool
+
+    def vector_B_to_T(self, v_B: Sequence[float]) -> NDArray[np.float64]:
+        """A free vector (force, velocity) from B's axes into T's axes."""
+        return self.X_TB[:3, :3] @ np.asarray(v_B, dtype=float)

@@ -1,0 +1,361 @@
+"""The Robot process and the robot-library interface.
+
+The Robot process takes, for each task-frame direction d1, d2, d3 (x, y, z of
+T), a mode (``position`` or ``force``), an output (``up``, ``down``, ``hold``)
+and a speed, and turns them into one Cartesian tool motion per control tick;
+the robot library (one class per robot or simulator, see :class:`RobotLibrary`)
+turns that into joint commands by inverse kinematics.
+
+Semantics (the contract with the automata; ``up`` raises the measured quantity):
+
+* position mode: ``up`` moves along +D at ``speed``, ``down`` along -D, ``hold`` stays.
+* force mode (admittance through small position steps, as on a
+  position-controlled industrial arm with a wrist sensor): the force along D is
+  the contact reaction on the tool along +D, so ``up`` moves along -D (toward
+  the obstacle) and ``down`` along +D, at a rate ``admittance * |mid - F|``
+  clipped to ``[min_speed, speed]`` that falls as the force nears the middle
+  ``mid`` of its range (``up`` stops once the force is above the range,
+  ``down`` once below it); ``hold`` servoes the force to ``mid`` (both ways).
+* a direction nobody commands is compliant to zero force (a small
+  admittance), and the tool orientation is held at its nominal orientation in T.
+
+Safety: when the measured contact force exceeds ``stop_fraction *
+force_limit_n`` on two consecutive valid readings (one spike does not trip it),
+or a commanded pose leaves the workspace box, the robot backs off (force) or
+holds (workspace) and raises :class:`~crs_py.errors.SafetyStop`; the stop is
+latched until :meth:`Robot.clear_stop`. An unreachable pose raises
+:class:`~crs_py.errors.UnreachablePoseError` from the library.
+
+One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
+
+    from crs_py.scenario import Scenario
+    from crs_sim.cell import Cell
+
+    cell = Cell(Scenario(seed=1))
+    cell.sensor.set_ranges({"d2/force": (3.0, 7.0), "d2/position": (-1e-3, 1e-3)})
+    reading = cell.sensor.read()                 # Sensor process
+    cell.robot.command(                           # Robot process
+        {"d2": {"mode": "force", "output": "up", "speed": 0.01, "range": (3.0, 7.0)}},
+        reading,
+    )
+    cell.library.advance()                        # N physics steps
+    cell.close()
+
+(:meth:`crs_sim.cell.Cell.tick` does the three in one call.)
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from crs_py.errors import ParameterError, SafetyStop
+from crs_py.frames import AXIS, TaskFrames, make_pose
+from crs_py.sensor import SensorReading
+
+Mat = NDArray[np.float64]
+
+MODES = ("position", "force")
+OUTPUTS = ("up", "down", "hold")
+
+
+class RobotLibrary(ABC):
+    """What a robot (or simulator) offers the runtime: one subclass per backend.
+
+    Frames: B robot base, Tool the shaft-bottom centre (z along the shaft toward
+    the wrist), S the wrist force/torque sensor. Units SI.
+    """
+
+    @property
+    @abstractmethod
+    def dt_s(self) -> float:
+        """Control period, s."""
+
+    @property
+    @abstractmethod
+    def time_s(self) -> float:
+        """Time since the start, s."""
+
+    @property
+    @abstractmethod
+    def X_ToolS(self) -> Mat:
+        """Sensor frame S in the tool frame (fixed)."""
+
+    @property
+    @abstractmethod
+    def tool_mass_kg(self) -> float:
+        """Mass of the tool below the sensor, kg."""
+
+    @property
+    @abstractmethod
+    def p_ToolCom_Tool(self) -> Mat:
+        """The tool's centre of mass in the tool frame, m."""
+
+    @property
+    @abstractmethod
+    def gravity_B(self) -> Mat:
+        """Gravity acceleration in base axes, m/s^2."""
+
+    @abstractmethod
+    def read_tool_pose(self) -> Mat:
+        """The measured tool pose ``X_BTool`` (encoders + forward kinematics)."""
+
+    @abstractmethod
+    def read_wrench(self) -> Mat | None:
+        """The raw wrist reading, or None on a dropout.
+
+        Returns:
+            The wrench on the tool from everything but the wrist (contacts and
+            the tool's weight) about S's origin in S's axes (N, N m).
+        """
+
+    @abstractmethod
+    def move_tool(self, X_BTool: Mat) -> None:
+        """Command the tool pose for the next control period.
+
+        Raises:
+            UnreachablePoseError: Inverse kinematics has no solution close
+                enough to the pose.
+        """
+
+    @abstractmethod
+    def advance(self) -> None:
+        """Let one control period pass (a simulator steps its physics)."""
+
+
+@dataclass(frozen=True)
+class AxisCommand:
+    """The command for one task-frame direction.
+
+    Attributes:
+        mode: ``"position"`` or ``"force"``.
+        output: ``"up"``, ``"down"`` or ``"hold"``.
+        speed: Position mode: tool speed, m/s. Force mode: the largest speed, m/s.
+        range: Force mode: the target range ``(lo, hi)``, N (required).
+    """
+
+    mode: str
+    output: str
+    speed: float
+    range: tuple[float, float] | None = None
+
+    @staticmethod
+    def parse(direction: str, value: "AxisCommand | Mapping[str, Any]") -> "AxisCommand":
+        """An AxisCommand from itself or from a mapping with the same keys.
+
+        Raises:
+            ParameterError: Unknown key, mode or output, negative speed, or a
+                force command without a range; the direction is named.
+        """
+        if isinstance(value, AxisCommand):
+            cmd = value
+        else:
+            unknown = set(value) - {"mode", "output", "speed", "range"}
+            if unknown:
+                raise ParameterError(direction, f"unknown command keys {sorted(unknown)}")
+            try:
+                rng = value.get("range")
+                cmd = AxisCommand(
+                    str(value["mode"]),
+                    str(value["output"]),
+                    float(value.get("speed", 0.0)),
+                    None if rng is None else (float(rng[0]), float(rng[1])),
+                )
+            except (KeyError, TypeError, ValueError, IndexError) as exc:
+                raise ParameterError(direction, f"bad command {dict(value)!r}: {exc}") from exc
+        if cmd.mode not in MODES:
+            raise ParameterError(direction, f"mode must be position|force, got {cmd.mode!r}")
+        if cmd.output not in OUTPUTS:
+            raise ParameterError(direction, f"output must be up|down|hold, got {cmd.output!r}")
+        if not cmd.speed >= 0.0:
+            raise ParameterError(direction, f"speed must be >= 0 m/s, got {cmd.speed}")
+        if cmd.mode == "force":
+            if cmd.range is None:
+                raise ParameterError(direction, "a force command needs range=(lo, hi) in N")
+            if not cmd.range[0] <= cmd.range[1]:
+                raise ParameterError(direction, f"range lo > hi: {cmd.range}")
+        return cmd
+
+
+@dataclass
+class RobotStatus:
+    """What the Robot process did in one tick.
+
+    Attributes:
+        v_T: Commanded tool velocity in T, m/s.
+        p_cmd_T: Commanded tool position in T after the tick, m.
+    """
+
+    v_T: Mat
+    p_cmd_T: Mat
+
+
+class Robot:
+    """The Robot process: task-frame commands to tool motion, with safety.
+
+    Args:
+        library: The backend.
+        frames: The coordinate transformation state (nominal T).
+        force_limit_n: Hard force limit, N.
+        stop_fraction: The stop trips above this fraction of the limit.
+        admittance_m_s_n: Force-mode gain, m/s per N of force error.
+        compliance_m_s_n: Gain of the compliance of uncommanded directions, m/s per N.
+        compliance_deadband_n: Forces below this do not move an uncommanded
+            direction (sensor noise and static friction would make it creep).
+        min_speed_m_s: Smallest force-mode ``up``/``down`` speed, m/s.
+        workspace_T: Per axis of T, ``(min, max)`` of the commanded tool position, m.
+    """
+
+    def __init__(
+        self,
+        library: RobotLibrary,
+        frames: TaskFrames,
+        *,
+        force_limit_n: float = 40.0,
+        stop_fraction: float = 0.85,
+        admittance_m_s_n: float = 1.5e-3,
+        compliance_m_s_n: float = 1.0e-3,
+        compliance_deadband_n: float = 1.0,
+        min_speed_m_s: float = 0.5e-3,
+        workspace_T: tuple[tuple[float, float], ...] = ((-0.08, 0.08), (-0.08, 0.08), (-0.07, 0.15)),
+    ) -> None:
+        if not force_limit_n > 0.0:
+            raise ParameterError("force_limit_n", f"must be > 0, got {force_limit_n}")
+        if not 0.0 < stop_fraction <= 1.0:
+            raise ParameterError("stop_fraction", f"must be in (0, 1], got {stop_fraction}")
+        self.library = library
+        self.frames = frames
+        self.force_limit_n = float(force_limit_n)
+        self.stop_force_n = float(force_limit_n) * stop_fraction
+        self.admittance = float(admittance_m_s_n)
+        self.compliance = float(compliance_m_s_n)
+        self.deadband = float(compliance_deadband_n)
+        self.min_speed = float(min_speed_m_s)
+        self.workspace_T = np.array(workspace_T, dtype=float)
+        X_TTool = frames.tool_in_T(library.read_tool_pose())
+        self._R_TTool = X_TTool[:3, :3].copy()
+        self.p_cmd_T = X_TTool[:3, 3].copy()
+        self._over = 0
+        self.stopped: str = ""
+
+    def clear_stop(self) -> None:
+        """Release a latched safety stop."""
+        self.stopped = ""
+        self._over = 0
+
+    def set_orientation(self, R_TTool: Mat) -> None:
+        """Set the tool orientation the robot holds, as a rotation in T."""
+        self._R_TTool = np.array(R_TTool, dtype=float)[:3, :3]
+
+    def comply(self, force_n: float) -> float:
+        """The speed along +D of an uncommanded direction under force ``force_n``, m/s."""
+        excess = abs(force_n) - self.deadband
+        if excess <= 0.0:
+            return 0.0
+        return self.compliance * (excess if force_n > 0.0 else -excess)
+
+    def axis_speed(self, cmd: AxisCommand, force_n: float) -> float:
+        """The signed speed along +D for one direction's command, m/s."""
+        if cmd.mode == "position":
+            return {"up": cmd.speed, "down": -cmd.speed, "hold": 0.0}[cmd.output]
+        assert cmd.range is not None  # checked by AxisCommand.parse
+        mid = 0.5 * (cmd.range[0] + cmd.range[1])
+        err = mid - force_n  # > 0: force too small, move along -D
+        fastest = max(cmd.speed, 0.0)
+        slowest = min(self.min_speed, fastest)
+        lo, hi = cmd.range
+        if cmd.output == "up":
+            if force_n >= hi:
+                return 0.0  # already above the range: never raise further
+            return -float(np.clip(self.admittance * err, slowest, fastest))
+        if cmd.output == "down":
+            if force_n <= lo:
+                return 0.0
+            return float(np.clip(-self.admittance * err, slowest, fastest))
+        return -float(np.clip(self.admittance * err, -fastest, fastest))
+
+    def command(
+        self,
+        commands: Mapping[str, "AxisCommand | Mapping[str, Any]"],
+        reading: SensorReading,
+    ) -> RobotStatus:
+        """Turn one tick's per-direction commands into a tool motion.
+
+        Args:
+            commands: Per direction ``"d1"``, ``"d2"``, ``"d3"`` an
+                :class:`AxisCommand` or a mapping with its fields.
+            reading: This tick's sensor reading (forces in T).
+
+        Returns:
+            The commanded velocity and position in T.
+
+        Raises:
+            ParameterError: A bad direction or command.
+            SafetyStop: Force limit or workspace limit (latched).
+            UnreachablePoseError: Inverse kinematics failed.
+        """
+        parsed: dict[str, AxisCommand] = {}
+        for direction, value in commands.items():
+            if direction not in AXIS:
+                raise ParameterError("direction", f"must be d1|d2|d3, got {direction!r}")
+            parsed[direction] = AxisCommand.parse(direction, value)
+            if parsed[direction].mode == "force":
+                rng = parsed[direction].range
+                assert rng is not None
+                if rng[1] >= self.stop_force_n:
+                    raise ParameterError(
+                        direction,
+                        f"force range {rng} N reaches the safety stop at {self.stop_force_n:.1f} N",
+                    )
+        if self.stopped:
+            raise SafetyStop(self.stopped, "robot is stopped; clear_stop() first")
+        F = reading.F_Tool_T[:3]
+        dt = self.library.dt_s
+        if reading.valid:
+            magnitude = float(np.linalg.norm(F))
+            self._over = self._over + 1 if magnitude > self.stop_force_n else 0
+            if self._over >= 2:
+                back = F / magnitude * 0.5e-3
+                self.p_cmd_T = self.p_cmd_T + back
+                self._move()
+                self.stopped = "force_limit"
+                raise SafetyStop(
+                    "force_limit",
+                    f"|F| = {magnitude:.1f} N > {self.stop_force_n:.1f} N"
+                    f" ({self.force_limit_n:.0f} N limit); backed off 0.5 mm",
+                )
+        v = np.zeros(3)
+        for direction, i in AXIS.items():
+            cmd = parsed.get(direction)
+            if cmd is None:
+                v[i] = self.comply(float(F[i])) if reading.valid else 0.0
+            elif cmd.mode == "force" and not reading.valid:
+                v[i] = 0.0  # no force reading this tick: hold
+            else:
+                v[i] = self.axis_speed(cmd, float(F[i]))
+        p_new = self.p_cmd_T + v * dt
+        lo, hi = self.workspace_T[:, 0], self.workspace_T[:, 1]
+        if np.any(p_new < lo) or np.any(p_new > hi):
+            self.stopped = "workspace"
+            raise SafetyStop(
+                "workspace",
+                f"commanded tool position {np.round(p_new * 1e3, 2).tolist()} mm in T"
+                f" leaves the workspace {np.round(self.workspace_T * 1e3, 1).tolist()} mm",
+            )
+        self.p_cmd_T = p_new
+        self._move()
+        return RobotStatus(v, self.p_cmd_T.copy())
+
+    def move_to(self, p_T: NDArray[np.float64]) -> None:
+        """Set the commanded tool position in T directly (no motion limit; free space only)."""
+        self.p_cmd_T = np.array(p_T, dtype=float)
+        self._move()
+
+    def _move(self) -> None:
+        X_TTool = make_pose(self.p_cmd_T, self._R_TTool)
+        self.library.move_tool(self.frames.tool_in_B(X_TTool))

@@ -1,0 +1,227 @@
+"""The hand-written baseline controller: plain Python, no Prolog.
+
+Touch down beside the hole (the approach landmark, on +x of T), slide along -x
+while pressing (force control along d2) until the shaft drops into the chamfer,
+then push in to the bottom with lateral compliance. It proves the world can be
+solved and is the baseline the Prolog runtime is measured against.
+
+Success is judged from the world's ground truth (:meth:`World.inserted`),
+never from what the controller believes.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from crs_py.errors import SafetyStop, SensorFault, UnreachablePoseError
+from crs_py.scenario import Scenario
+from crs_py.sensor import SensorReading
+from crs_py.trace import RunResult, Step, TickRecord
+from crs_sim.cell import Cell
+from crs_sim.world import World
+
+Observer = Callable[[World, TickRecord], None]
+
+
+@dataclass(frozen=True)
+class ScriptedGains:
+    """Set points of the baseline controller (SI).
+
+    Attributes:
+        approach_speed_m_s: Speed toward the surface in free space.
+        contact_n: Force along d2 that counts as touching.
+        press_range_n: Force range held along d2 while touching and sliding.
+        slide_speed_m_s: Speed along -d1 while sliding toward the hole.
+        drop_m: A fall below the touched surface by this much ends the slide.
+        wall_n: A reaction along +d1 above this ends the slide (the far wall).
+        insert_range_n: Force range along d2 that ends the insertion at the bottom.
+        insert_speed_m_s: Largest speed into the hole.
+        settle_ticks: Ticks the force must stay in range to count as settled.
+    """
+
+    approach_speed_m_s: float = 0.01
+    contact_n: float = 1.5
+    press_range_n: tuple[float, float] = (4.0, 6.0)
+    slide_speed_m_s: float = 0.006
+    drop_m: float = 0.3e-3
+    wall_n: float = 6.0
+    insert_range_n: tuple[float, float] = (8.0, 12.0)
+    insert_speed_m_s: float = 0.01
+    settle_ticks: int = 15
+
+
+class _Run:
+    """One scripted run's state: the cell, the trace, the timeline."""
+
+    def __init__(
+        self, scenario: Scenario, trace: bool, observer: Observer | None, gui: bool, time_limit_s: float
+    ) -> None:
+        self.cell = Cell(scenario, gui=gui)
+        self.trace_on = trace
+        self.observer = observer
+        self.time_limit_s = time_limit_s
+        self.records: list[TickRecord] = []
+        self.steps: list[Step] = []
+        self.peak = 0.0
+        self.process = ""
+        self.t_start = 0.0
+
+    def tick(self, commands: Mapping[str, Mapping[str, Any]]) -> SensorReading:
+        cell = self.cell
+        if cell.world.time_s >= self.time_limit_s:
+            raise TimeoutError(self.process)
+        reading, _ = cell.tick(commands)
+        if reading.valid:
+            self.peak = max(self.peak, reading.force_magnitude_n)
+        if self.trace_on or self.observer is not None:
+            p = reading.p_TTool_T
+            F = reading.F_Tool_T
+            rec = TickRecord(
+                t_s=cell.world.time_s,
+                p_TTool_T=(float(p[0]), float(p[1]), float(p[2])),
+                F_Tool_T=(float(F[0]), float(F[1]), float(F[2]), float(F[3]), float(F[4]), float(F[5])),
+                qualitative=dict(reading.qualitative),
+                commands={k: dict(v) for k, v in commands.items()},
+                process=self.process,
+            )
+            if self.trace_on:
+                self.records.append(rec)
+            if self.observer is not None:
+                self.observer(cell.world, rec)
+        return reading
+
+    def begin(self, process: str) -> None:
+        self.process = process
+        self.t_start = self.cell.world.time_s
+
+    def end(self, final: str) -> None:
+        self.steps.append(Step(self.process, final, self.t_start, self.cell.world.time_s))
+
+
+def _force(rng: tuple[float, float], speed: float, output: str = "hold") -> dict[str, Any]:
+    return {"mode": "force", "output": output, "speed": speed, "range": rng}
+
+
+def _position(output: str, speed: float) -> dict[str, Any]:
+    return {"mode": "position", "output": output, "speed": speed}
+
+
+def _touch(run: _Run, g: ScriptedGains) -> float:
+    """Approach in position mode until contact, then servo the press force; returns z_touch."""
+    hold = _position("hold", 0.0)
+    run.cell.sensor.set_ranges({"d2/force": g.press_range_n})
+    while True:
+        r = run.tick({"d1": hold, "d3": hold, "d2": _position("down", g.approach_speed_m_s)})
+        if r.valid and r.F_Tool_T[2] > g.contact_n:
+            break
+    settled = 0
+    lo, hi = g.press_range_n
+    while settled < g.settle_ticks:
+        r = run.tick({"d1": hold, "d3": hold, "d2": _force(g.press_range_n, g.approach_speed_m_s)})
+        settled = settled + 1 if r.valid and lo <= r.F_Tool_T[2] <= hi else 0
+    return float(r.p_TTool_T[2])
+
+
+def _fit(run: _Run, g: ScriptedGains, z_touch: float, x_stop: float, drop: float) -> bool:
+    """Slide along -x while pressing until the shaft starts to drop into the chamfer.
+
+    The shaft has dropped when it is ``drop`` below the touched surface, or
+    when the far side pushes back along +x (it reached the hole's -x wall).
+    """
+    while True:
+        r = run.tick({"d1": _position("down", g.slide_speed_m_s), "d2": _force(g.press_range_n, g.approach_speed_m_s)})
+        if r.p_TTool_T[2] < z_touch - drop or (r.valid and r.F_Tool_T[0] > g.wall_n):
+            return True
+        if r.p_TTool_T[0] < x_stop:
+            return False
+
+
+def _insert(run: _Run, g: ScriptedGains, z_bottom: float) -> None:
+    """Push along -d2 in force mode (d1, d3 compliant) until the force settles near the bottom.
+
+    ``z_bottom`` is where the controller believes the bottom is (touched
+    surface minus the hole depth); the force must settle within 1 mm of it.
+    """
+    run.cell.sensor.set_ranges({"d2/force": g.insert_range_n})
+    lo, _ = g.insert_range_n
+    settled = 0
+    while settled < g.settle_ticks:
+        r = run.tick({"d2": _force(g.insert_range_n, g.insert_speed_m_s, "hold")})
+        deep = r.p_TTool_T[2] < z_bottom + 1e-3
+        settled = settled + 1 if r.valid and deep and lo <= r.F_Tool_T[2] else 0
+
+
+def run_scripted(
+    scenario: Scenario,
+    *,
+    trace: bool = True,
+    observer: Observer | None = None,
+    gui: bool = False,
+    time_limit_s: float = 20.0,
+    gains: ScriptedGains = ScriptedGains(),
+) -> RunResult:
+    """Run the baseline peg-in-hole controller once.
+
+    Args:
+        scenario: The run's parameters (seeded).
+        trace: Keep one :class:`TickRecord` per control tick.
+        observer: Called after every tick with the world and the tick's record
+            (e.g. to render frames).
+        gui: Open a PyBullet window.
+        time_limit_s: Simulated-time budget, s.
+        gains: The controller's set points.
+
+    Returns:
+        The result; ``success`` and ``insertion_depth_mm`` come from the world's
+        ground truth. ``reason`` is ``"inserted"``, ``"missed"`` (slid past the
+        hole), ``"not_inserted"`` (stopped short of the bottom), ``"timeout"``,
+        ``"force_limit"``, ``"workspace"``, ``"unreachable"`` or ``"sensor_fault"``.
+    """
+    run = _Run(scenario, trace, observer, gui, time_limit_s)
+    world = run.cell.world
+    spec = world.spec
+    reason = ""
+    try:
+        try:
+            run.begin("touch")
+            z_touch = _touch(run, gains)
+            run.end("ok")
+            run.begin("fit")
+            x_stop = -(0.5 * spec.hole_side_m + spec.chamfer_m + 0.5 * spec.shaft_side_m + 2e-3
+                       + abs(scenario.pos_error_mm[0]) * 1e-3)
+            dropped = _fit(run, gains, z_touch, x_stop, gains.drop_m)
+            run.end("ok" if dropped else "fail")
+            if not dropped:
+                reason = "missed"
+            else:
+                run.begin("insert")
+                _insert(run, gains, z_touch - spec.hole_depth_m)
+                run.end("ok")
+        except TimeoutError:
+            run.end("fail")
+            reason = "timeout"
+        except SafetyStop as exc:
+            run.end("fail")
+            reason = exc.reason
+        except UnreachablePoseError:
+            run.end("fail")
+            reason = "unreachable"
+        except SensorFault:
+            run.end("fail")
+            reason = "sensor_fault"
+        success = world.inserted()
+        if not reason:
+            reason = "inserted" if success else "not_inserted"
+        return RunResult(
+            success=success,
+            reason=reason,
+            sim_time_s=world.time_s,
+            peak_force_n=run.peak,
+            insertion_depth_mm=world.insertion_depth_m() * 1e3,
+            steps=run.steps,
+            trace=run.records,
+        )
+    finally:
+        run.cell.close()

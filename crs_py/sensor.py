@@ -1,0 +1,210 @@
+"""The Sensor process: wrist wrench and tool pose, in the task frame, quantised.
+
+Every control tick the Sensor reads the raw wrist wrench and the tool pose
+from the robot library, removes the tool's weight (gravity compensation of the
+shaft's mass at its centre of mass), expresses both in the task frame T and
+quantises each ``direction/quantity`` against its current range into
+``more`` (v > hi), ``suit`` (lo <= v <= hi) or ``less`` (v < lo).
+
+Force convention (the contract with the automata): for direction D the force
+quantity is the contact reaction on the tool along +D; pressing the shaft down
+on part a's surface gives a positive force along d2.
+
+Dropouts: when the library gives no wrench, the reading is *flagged*
+(``valid=False``) and carries the last valid wrench and its qualitative values,
+so a scheduler can hold for that tick; after ``max_dropout_ticks`` consecutive
+dropouts :class:`~crs_py.errors.SensorFault` is raised.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from crs_py.errors import ParameterError, SensorFault
+from crs_py.frames import AXIS, TaskFrames, cross3, inverse, shift_wrench
+
+if TYPE_CHECKING:
+    from crs_py.robot import RobotLibrary
+
+#: The quantities a direction carries.
+QUANTITIES: tuple[str, str] = ("position", "force")
+
+
+def quantise(value: float, lo: float, hi: float) -> str:
+    """The qualitative value of ``value`` against the range ``[lo, hi]``.
+
+    Args:
+        value: The measured value (m or N).
+        lo: Lower bound of the range.
+        hi: Upper bound of the range (``hi >= lo``).
+
+    Returns:
+        ``"more"`` if value > hi, ``"suit"`` if lo <= value <= hi, else ``"less"``.
+    """
+    if value > hi:
+        return "more"
+    if value < lo:
+        return "less"
+    return "suit"
+
+
+def parse_key(key: str) -> tuple[str, str]:
+    """Split and check a ``"direction/quantity"`` key such as ``"d2/force"``.
+
+    Raises:
+        ParameterError: Unknown direction or quantity.
+    """
+    direction, _, quantity = key.partition("/")
+    if direction not in AXIS or quantity not in QUANTITIES:
+        raise ParameterError(
+            "range", f"bad key {key!r}: expected d1|d2|d3 / position|force"
+        )
+    return direction, quantity
+
+
+@dataclass
+class SensorReading:
+    """One tick's sensor output.
+
+    Attributes:
+        t_s: Simulated (or wall) time of the reading, s.
+        p_TTool_T: Tool (shaft-bottom centre) position in T, m.
+        F_Tool_T: Contact wrench on the tool in T's axes about the tool origin
+            (fx, fy, fz in N, tx, ty, tz in N m), tool weight removed.
+        valid: False when the force sensor dropped out this tick (the wrench is
+            the last valid one).
+        qualitative: Per ``"direction/quantity"`` key with a range, the
+            qualitative value.
+    """
+
+    t_s: float
+    p_TTool_T: NDArray[np.float64]
+    F_Tool_T: NDArray[np.float64]
+    valid: bool = True
+    qualitative: dict[str, str] = field(default_factory=dict)
+
+    def value(self, key: str) -> float:
+        """The measured value of ``"direction/quantity"`` (m or N)."""
+        direction, quantity = parse_key(key)
+        i = AXIS[direction]
+        return float(self.p_TTool_T[i] if quantity == "position" else self.F_Tool_T[i])
+
+    @property
+    def force_magnitude_n(self) -> float:
+        """Magnitude of the contact force, N."""
+        return float(np.linalg.norm(self.F_Tool_T[:3]))
+
+
+class Sensor:
+    """The Sensor process over one robot library.
+
+    Args:
+        library: The robot library that gives raw readings.
+        frames: The coordinate-transformation state (updated with every pose reading).
+        max_dropout_ticks: Consecutive dropouts tolerated before SensorFault.
+
+    Example:
+        >>> sensor.set_ranges({"d2/force": (3.0, 7.0)})      # doctest: +SKIP
+        >>> r = sensor.read(); r.qualitative["d2/force"]      # doctest: +SKIP
+        'less'
+    """
+
+    def __init__(
+        self, library: "RobotLibrary", frames: TaskFrames, *, max_dropout_ticks: int = 25
+    ) -> None:
+        if max_dropout_ticks < 0:
+            raise ParameterError("max_dropout_ticks", f"must be >= 0, got {max_dropout_ticks}")
+        self._lib = library
+        self._frames = frames
+        self._max_dropouts = max_dropout_ticks
+        self._dropouts = 0
+        self._ranges: dict[str, tuple[float, float]] = {}
+        self._last_F: NDArray[np.float64] = np.zeros(6)
+        self._last_q: dict[str, str] = {}
+
+    @property
+    def ranges(self) -> dict[str, tuple[float, float]]:
+        """A copy of the current ranges, per ``"direction/quantity"``."""
+        return dict(self._ranges)
+
+    def set_ranges(self, ranges: Mapping[str, tuple[float, float]], *, replace: bool = False) -> None:
+        """Set the ranges that readings are quantised against.
+
+        Args:
+            ranges: Per ``"direction/quantity"`` key, ``(lo, hi)`` in m or N.
+            replace: Drop every range not given here.
+
+        Raises:
+            ParameterError: A bad key, or ``lo > hi``.
+        """
+        new = {} if replace else dict(self._ranges)
+        for key, (lo, hi) in ranges.items():
+            parse_key(key)
+            if not float(lo) <= float(hi):
+                raise ParameterError("range", f"{key}: lo {lo} > hi {hi}")
+            new[key] = (float(lo), float(hi))
+        self._ranges = new
+
+    def gravity_wrench_S(self, X_BTool: NDArray[np.float64]) -> NDArray[np.float64]:
+        """The tool's weight as a wrench at the sensor, in S's axes (N, N m)."""
+        lib = self._lib
+        X_BS = X_BTool @ lib.X_ToolS
+        R_SB = X_BS[:3, :3].T
+        f_S = lib.tool_mass_kg * (R_SB @ lib.gravity_B)
+        p_SCom_S = (inverse(lib.X_ToolS) @ np.append(lib.p_ToolCom_Tool, 1.0))[:3]
+        return np.concatenate([f_S, cross3(p_SCom_S, f_S)])
+
+    def read(self) -> SensorReading:
+        """Read pose and wrench, compensate, transform to T and quantise.
+
+        Returns:
+            The reading; ``valid`` is False on a dropout tick.
+
+        Raises:
+            SensorFault: More than ``max_dropout_ticks`` consecutive dropouts,
+                or a non-finite reading.
+        """
+        lib = self._lib
+        X_BTool = lib.read_tool_pose()
+        if not np.all(np.isfinite(X_BTool)):
+            raise SensorFault("tool pose reading is not finite")
+        self._frames.update(X_BTool)
+        X_TTool = self._frames.X_TTool
+        p = X_TTool[:3, 3].copy()
+        raw = lib.read_wrench()
+        valid = raw is not None
+        if raw is None:
+            self._dropouts += 1
+            if self._dropouts > self._max_dropouts:
+                raise SensorFault(
+                    f"force/torque sensor gave no reading for {self._dropouts} ticks"
+                    f" (max_dropout_ticks={self._max_dropouts})"
+                )
+            F_T = self._last_F.copy()
+        else:
+            if not np.all(np.isfinite(raw)):
+                raise SensorFault("wrench reading is not finite")
+            self._dropouts = 0
+            F_S = np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool)
+            R_TS = (X_TTool @ lib.X_ToolS)[:3, :3]
+            F_T_about_S = np.concatenate([R_TS @ F_S[:3], R_TS @ F_S[3:]])
+            p_STool_T = -X_TTool[:3, :3] @ lib.X_ToolS[:3, 3]
+            F_T = shift_wrench(F_T_about_S, p_STool_T)
+            self._last_F = F_T.copy()
+        qual: dict[str, str] = {}
+        for key, (lo, hi) in self._ranges.items():
+            direction, quantity = parse_key(key)
+            i = AXIS[direction]
+            if quantity == "force" and not valid:
+                qual[key] = self._last_q.get(key, quantise(F_T[i], lo, hi))
+                continue
+            v = p[i] if quantity == "position" else F_T[i]
+            qual[key] = quantise(float(v), lo, hi)
+        if valid:
+            self._last_q = dict(qual)
+        return SensorReading(lib.time_s, p, F_T, valid, qual)

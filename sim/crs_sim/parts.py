@@ -1,0 +1,188 @@
+"""Part geometry of the peg-in-hole task: one structure shared by robot and world.
+
+Part a is a block with a square, chamfered hole; part b is a square shaft. The
+numbers come from the scenario today and will come from the Prolog knowledge
+base's part facts later; :func:`part_specs` is the one place that turns them
+into dimensions, so one edit changes what the robot believes and what the
+simulator builds.
+
+Frames: the block frame A has its origin at the hole centre on the block's top
+surface, z along the hole axis out of the hole, x toward the approach side (it
+coincides with the task frame T when part a sits at its nominal pose). The
+shaft frame P has its origin at the shaft's bottom centre, z along the shaft
+axis toward the wrist. Units are metres and kilograms.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from crs_py.errors import ParameterError
+from crs_py.scenario import Scenario
+
+#: Depth below the top surface at which the chamfer starts, m (see block_boxes).
+CHAMFER_DROP_M = 0.1e-3
+#: Density of the steel shaft, kg/m^3.
+STEEL_DENSITY_KG_M3 = 7850.0
+
+
+@dataclass(frozen=True)
+class Box:
+    """One box primitive of a compound collision shape.
+
+    Attributes:
+        half_extents_m: Half side lengths along the box's own axes, m.
+        p_AB_A: Box centre in the part's frame, m.
+        pitch_rad: Rotation of the box about the axis ``axis`` of the part frame.
+        axis: ``"x"`` or ``"y"``, the rotation axis of ``pitch_rad``.
+    """
+
+    half_extents_m: tuple[float, float, float]
+    p_AB_A: tuple[float, float, float]
+    pitch_rad: float = 0.0
+    axis: str = "y"
+
+
+@dataclass(frozen=True)
+class PartSpecs:
+    """Dimensions of shaft (part b) and block with hole (part a).
+
+    Attributes:
+        shaft_side_m: Side of the square shaft (the scenario's peg diameter), m.
+        shaft_length_m: Length of the shaft, m.
+        shaft_mass_kg: Mass of the shaft, kg.
+        hole_side_m: Side of the square hole (shaft side + diametral clearance), m.
+        hole_depth_m: Depth of the hole below the top surface, m.
+        chamfer_m: Width (and height, 45 degrees) of the chamfer at the mouth, m.
+        block_size_m: Block extent along x, y, z of A, m.
+        insert_tolerance_m: Shaft bottom this close to the hole bottom counts as inserted, m.
+    """
+
+    shaft_side_m: float
+    shaft_length_m: float
+    shaft_mass_kg: float
+    hole_side_m: float
+    hole_depth_m: float
+    chamfer_m: float
+    block_size_m: tuple[float, float, float]
+    insert_tolerance_m: float
+
+    @property
+    def clearance_m(self) -> float:
+        """Diametral clearance between shaft and hole, m."""
+        return self.hole_side_m - self.shaft_side_m
+
+
+def part_specs(scenario: Scenario) -> PartSpecs:
+    """The part dimensions of a scenario.
+
+    Args:
+        scenario: The run's parameters (``peg_diameter_mm``, ``clearance_mm``,
+            ``hole_depth_mm``, ``chamfer_mm``).
+
+    Returns:
+        The dimensions, SI.
+
+    Raises:
+        ParameterError: A dimension is out of its physical range; the key is named.
+    """
+    side = scenario.peg_diameter_mm * 1e-3
+    clearance = scenario.clearance_mm * 1e-3
+    depth = scenario.hole_depth_mm * 1e-3
+    chamfer = scenario.chamfer_mm * 1e-3
+    if not 2e-3 <= side <= 40e-3:
+        raise ParameterError("peg_diameter_mm", f"must be in [2, 40], got {scenario.peg_diameter_mm}")
+    if not 0.0 < clearance <= 0.5 * side:
+        raise ParameterError("clearance_mm", f"must be > 0 and at most half the peg side, got {scenario.clearance_mm}")
+    if not 2e-3 <= depth <= 60e-3:
+        raise ParameterError("hole_depth_mm", f"must be in [2, 60], got {scenario.hole_depth_mm}")
+    if not 0.0 <= chamfer <= min(0.5 * depth, 0.5 * side):
+        raise ParameterError(
+            "chamfer_mm", f"must be in [0, min(depth, side)/2], got {scenario.chamfer_mm}"
+        )
+    length = depth + 25e-3
+    mass = STEEL_DENSITY_KG_M3 * side * side * length
+    hole = side + clearance
+    width = max(70e-3, 2.0 * (hole + chamfer) + 50e-3)
+    return PartSpecs(
+        shaft_side_m=side,
+        shaft_length_m=length,
+        shaft_mass_kg=mass,
+        hole_side_m=hole,
+        hole_depth_m=depth,
+        chamfer_m=chamfer,
+        block_size_m=(width, width, depth + 10e-3),
+        insert_tolerance_m=0.5e-3,
+    )
+
+
+def block_boxes(spec: PartSpecs) -> list[Box]:
+    """The box primitives that make up part a, in the block frame A.
+
+    The hole is the square prism ``|x|, |y| < h`` (``h`` = half the hole side)
+    from the top surface ``z = 0`` down to ``z = -depth``; the chamfer widens the
+    mouth to ``h + c`` at ``z = -e`` (``e = CHAMFER_DROP_M``, a 0.1 mm step
+    that hides the boxes' internal end faces from a shaft sinking into the
+    compliant surface) along 45-degree slopes made of four boxes tilted by
+    45 degrees. Outer walls span the full height; inner collars fill
+    ``h..h+c`` below the chamfer; a bottom slab closes the hole.
+
+    Args:
+        spec: The part dimensions.
+
+    Returns:
+        Boxes whose union is the block (they may overlap, never leave a gap).
+    """
+    h = 0.5 * spec.hole_side_m
+    c = spec.chamfer_m
+    d = spec.hole_depth_m
+    bx, by, bz = (0.5 * s for s in spec.block_size_m)
+    height = spec.block_size_m[2]
+    bottom = height - d
+    boxes = [Box((bx, by, 0.5 * bottom), (0.0, 0.0, -d - 0.5 * bottom))]
+    hc = h + c
+    # Outer walls, full hole depth: +x, -x (full y), +y, -y (between them).
+    wx = 0.5 * (bx - hc)
+    wy = 0.5 * (by - hc)
+    boxes.append(Box((wx, by, 0.5 * d), (hc + wx, 0.0, -0.5 * d)))
+    boxes.append(Box((wx, by, 0.5 * d), (-hc - wx, 0.0, -0.5 * d)))
+    boxes.append(Box((hc, wy, 0.5 * d), (0.0, hc + wy, -0.5 * d)))
+    boxes.append(Box((hc, wy, 0.5 * d), (0.0, -hc - wy, -0.5 * d)))
+    if c > 0.0:
+        # Chamfer and collars sit CHAMFER_DROP_M below the top surface: the
+        # chamfer boxes' end faces meet the outer walls there, so a shaft that
+        # sinks a little into the compliant top surface never meets them.
+        e = CHAMFER_DROP_M
+        collar = 0.5 * (d - c - e)
+        zc = -c - e - collar
+        boxes.append(Box((0.5 * c, hc, collar), (h + 0.5 * c, 0.0, zc)))
+        boxes.append(Box((0.5 * c, hc, collar), (-h - 0.5 * c, 0.0, zc)))
+        boxes.append(Box((h, 0.5 * c, collar), (0.0, h + 0.5 * c, zc)))
+        boxes.append(Box((h, 0.5 * c, collar), (0.0, -h - 0.5 * c, zc)))
+        # Chamfer slopes: the face through (h, -c - e) and (h + c, -e) in the x-z
+        # plane; the box (thickness t = c) lies on the material side of that face.
+        t = c
+        half_len = 0.5 * c * math.sqrt(2.0)
+        mid = h + 0.5 * c  # slope midpoint is (mid, -c/2 - e)
+        off = 0.5 * t / math.sqrt(2.0)  # centre offset along the inward normal (1, -1)/sqrt2
+        for sign in (1.0, -1.0):
+            # R_y(-45 deg) turns the box x-axis to (1, 0, 1)/sqrt2, the +x slope;
+            # R_x(+45 deg) turns its y-axis to (0, 1, 1)/sqrt2, the +y slope.
+            boxes.append(
+                Box(
+                    (half_len, hc, 0.5 * t),
+                    (sign * (mid + off), 0.0, -0.5 * c - e - off),
+                    pitch_rad=-sign * math.pi / 4.0,
+                    axis="y",
+                )
+            )
+            boxes.append(
+                Box(
+                    (hc, half_len, 0.5 * t),
+                    (0.0, sign * (mid + off), -0.5 * c - e - off),
+                    pitch_rad=sign * math.pi / 4.0,
+                    axis="x",
+                )
+            )
+    return boxes

@@ -1,0 +1,309 @@
+"""The simulated world: an xArm6 holding a square shaft over a block with a chamfered hole.
+
+PyBullet, DIRECT by default (``gui=True`` opens a window). The block (part a)
+sits on a fixture whose orientation is the scenario's ``fixture_rpy_deg``,
+rotated about the hole mouth, so the task-frame origin stays at one world
+point for every fixture orientation and the arm reaches upright, tilted and
+wall-mounted holes alike. The world places part a off its nominal pose by a
+seeded uniform error (``pos_error_mm`` half-widths along T's axes); the robot
+only knows the nominal pose ``X_WT``. Ground truth (``X_WT_true``, the shaft's
+real pose, the contact wrench) is the world's alone and judges success.
+
+Frames: W world (z up), B arm base, T task frame (nominal), T_true the real
+hole frame, Tool the shaft-bottom centre, F the arm's flange (link6). SI units.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import pybullet as p
+import pybullet_data
+from numpy.typing import NDArray
+
+from crs_py.errors import SimError
+from crs_py.frames import (
+    inverse,
+    make_pose,
+    pose_from_pq,
+    pose_to_pq,
+    rpy_to_matrix,
+    translation,
+)
+from crs_py.scenario import Scenario
+from crs_sim.parts import PartSpecs, block_boxes, part_specs
+
+Mat = NDArray[np.float64]
+
+#: Arm base in W: 0.42 m along +x from the hole, turned to face it (yaw pi).
+X_WB_DEFAULT: Mat = make_pose((0.42, 0.0, 0.0), rpy_to_matrix(0.0, 0.0, math.pi))
+#: Hole mouth centre (T origin) in W, for every fixture orientation.
+P_WT_ORIGIN: tuple[float, float, float] = (0.0, 0.0, 0.16)
+#: Contact stiffness (N/m) and damping (N s/m) of shaft and block.
+CONTACT_STIFFNESS_N_M = 3.0e5
+CONTACT_DAMPING_N_S_M = 600.0
+#: Joint indices of the six revolute joints of xarm6_robot.urdf, and its flange link.
+ARM_JOINTS: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
+FLANGE_LINK = 6
+ARM_URDF = "xarm/xarm6_robot.urdf"
+
+
+@dataclass(frozen=True)
+class ContactSample:
+    """The contact wrench on the shaft at one physics step, in W's axes.
+
+    Attributes:
+        f_W: Force on the shaft, N.
+        tau_W: Torque on the shaft about the world origin, N m.
+    """
+
+    f_W: Mat
+    tau_W: Mat
+
+
+def approach_point_T(spec: PartSpecs, scenario: Scenario) -> tuple[float, float, float]:
+    """The approach landmark: where the shaft starts, in the nominal T, m.
+
+    Beside the hole on +x, far enough that the shaft lands on the flat surface
+    despite the x error of part a, and above the surface by 8 mm plus the z error.
+    """
+    ex, _, ez = (abs(v) * 1e-3 for v in scenario.pos_error_mm)
+    x = 0.5 * spec.hole_side_m + spec.chamfer_m + 0.5 * spec.shaft_side_m + ex + 3e-3
+    return (x, 0.0, 8e-3 + ez)
+
+
+class World:
+    """The PyBullet world of one run.
+
+    Args:
+        scenario: The run's parameters; ``seed`` seeds the run's one generator.
+        gui: Open a PyBullet GUI window instead of DIRECT.
+        start_p_TTool_T: Start position of the tool in the nominal T (m);
+            defaults to :func:`approach_point_T`.
+
+    Attributes:
+        client: PyBullet client id.
+        rng: The run's random generator (pose error first, then sensor noise).
+        spec: The part dimensions.
+        X_WB: Arm base pose.
+        X_WT: Nominal task frame (what the robot knows).
+        X_WT_true: Real hole frame (part a's actual pose).
+        pos_error_T: The drawn pose error of part a along T, m.
+    """
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        gui: bool = False,
+        start_p_TTool_T: tuple[float, float, float] | None = None,
+    ) -> None:
+        self.scenario = scenario
+        self.spec = part_specs(scenario)
+        ratio = scenario.physics_hz / scenario.control_hz
+        if scenario.physics_hz <= 0 or scenario.control_hz <= 0 or abs(ratio - round(ratio)) > 1e-9:
+            raise SimError(
+                f"physics_hz ({scenario.physics_hz}) must be a positive multiple of"
+                f" control_hz ({scenario.control_hz})"
+            )
+        self.steps_per_tick = int(round(ratio))
+        self.dt_s = 1.0 / scenario.physics_hz
+        self.rng = np.random.default_rng(scenario.seed)
+        self.client = p.connect(p.GUI if gui else p.DIRECT)
+        if self.client < 0:
+            raise SimError("could not connect to PyBullet (no display for gui=True?)")
+        self._closed = False
+        self._steps = 0
+        self.peak_contact_force_n = 0.0
+        self.last_contact = ContactSample(np.zeros(3), np.zeros(3))
+        cid = self.client
+        p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
+        p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
+        p.setTimeStep(self.dt_s, physicsClientId=cid)
+        p.setPhysicsEngineParameter(numSolverIterations=50, deterministicOverlappingPairs=1, physicsClientId=cid)
+
+        self.X_WB = X_WB_DEFAULT.copy()
+        r, pt, y = (math.radians(v) for v in scenario.fixture_rpy_deg)
+        self.X_WT = make_pose(P_WT_ORIGIN, rpy_to_matrix(r, pt, y))
+        hw = np.abs(np.asarray(scenario.pos_error_mm, dtype=float)) * 1e-3
+        self.pos_error_T = self.rng.uniform(-hw, hw)
+        self.X_WT_true = self.X_WT @ translation(self.pos_error_T)
+
+        self.block = self._make_block()
+        self.arm = self._load_arm(cid)
+        self.shaft = self._make_shaft()
+        self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
+        self.start_p_TTool_T = start_p_TTool_T or approach_point_T(self.spec, scenario)
+        self.constraint = -1
+        self.q_start = self._initial_joints()
+
+    # ----------------------------------------------------------------- building
+    def _make_block(self) -> int:
+        cid = self.client
+        boxes = block_boxes(self.spec)
+        shapes, positions, orients = [], [], []
+        for b in boxes:
+            shapes.append(list(b.half_extents_m))
+            positions.append(list(b.p_AB_A))
+            euler = (b.pitch_rad, 0.0, 0.0) if b.axis == "x" else (0.0, b.pitch_rad, 0.0)
+            orients.append(list(p.getQuaternionFromEuler(euler)))
+        n = len(boxes)
+        col = p.createCollisionShapeArray(
+            [p.GEOM_BOX] * n, halfExtents=shapes, collisionFramePositions=positions,
+            collisionFrameOrientations=orients, physicsClientId=cid,
+        )
+        vis = p.createVisualShapeArray(
+            [p.GEOM_BOX] * n, halfExtents=shapes, visualFramePositions=positions,
+            visualFrameOrientations=orients, rgbaColors=[[0.6, 0.6, 0.65, 1.0]] * n,
+            physicsClientId=cid,
+        )
+        pos, orn = pose_to_pq(self.X_WT_true)
+        body = p.createMultiBody(0.0, col, vis, pos, orn, physicsClientId=cid)
+        p.changeDynamics(
+            body, -1, lateralFriction=self.scenario.friction, contactStiffness=CONTACT_STIFFNESS_N_M,
+            contactDamping=CONTACT_DAMPING_N_S_M, physicsClientId=cid,
+        )
+        # The fixture: a plate under the block (visual only, so it never touches the arm).
+        bs = self.spec.block_size_m
+        plate = [0.5 * bs[0] + 0.02, 0.5 * bs[1] + 0.02, 0.005]
+        fvis = p.createVisualShape(p.GEOM_BOX, halfExtents=plate, rgbaColor=[0.3, 0.3, 0.35, 1.0], physicsClientId=cid)
+        fpos, forn = pose_to_pq(self.X_WT_true @ translation((0.0, 0.0, -bs[2] - 0.005)))
+        self.fixture = p.createMultiBody(0.0, -1, fvis, fpos, forn, physicsClientId=cid)
+        return int(body)
+
+    def _load_arm(self, cid: int) -> int:
+        pos, orn = pose_to_pq(self.X_WB)
+        arm = p.loadURDF(ARM_URDF, pos, orn, useFixedBase=True, physicsClientId=cid)
+        return int(arm)
+
+    def _make_shaft(self) -> int:
+        cid = self.client
+        s, L = self.spec.shaft_side_m, self.spec.shaft_length_m
+        half = [0.5 * s, 0.5 * s, 0.5 * L]
+        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.5, 0.2, 1.0], physicsClientId=cid)
+        body = p.createMultiBody(self.spec.shaft_mass_kg, col, vis, [0.0, 0.0, 1.0], physicsClientId=cid)
+        # Bullet multiplies the two bodies' friction coefficients: the shaft's is 1,
+        # so the pair's coefficient is the block's, the scenario's ``friction``.
+        p.changeDynamics(
+            body, -1, lateralFriction=1.0, contactStiffness=CONTACT_STIFFNESS_N_M,
+            contactDamping=CONTACT_DAMPING_N_S_M, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid,
+        )
+        for link in range(-1, p.getNumJoints(self.arm, physicsClientId=cid)):
+            p.setCollisionFilterPair(self.arm, body, link, -1, 0, physicsClientId=cid)
+        return int(body)
+
+    def _initial_joints(self) -> list[float]:
+        """Place arm and shaft at the start pose and attach the shaft (fixed constraint)."""
+        from crs_sim.pybullet_robot import ArmKinematics
+
+        kin = ArmKinematics(self.X_WB)
+        try:
+            X_WTool = self.X_WT @ translation(self.start_p_TTool_T)
+            q = kin.solve(inverse(self.X_WB) @ X_WTool @ inverse(self.X_FlangeTool), None)
+        finally:
+            kin.close()
+        cid = self.client
+        for j, qj in zip(ARM_JOINTS, q):
+            p.resetJointState(self.arm, j, qj, 0.0, physicsClientId=cid)
+        X_WF = self.flange_pose_W()
+        X_WShaft = X_WF @ self.X_FlangeTool @ translation((0.0, 0.0, 0.5 * self.spec.shaft_length_m))
+        pos, orn = pose_to_pq(X_WShaft)
+        p.resetBasePositionAndOrientation(self.shaft, pos, orn, physicsClientId=cid)
+        # Constraint frames are relative to the flange link's inertial frame.
+        ls = p.getLinkState(self.arm, FLANGE_LINK, physicsClientId=cid)
+        X_FI = pose_from_pq(ls[2], ls[3])
+        X_IJ = inverse(X_FI) @ make_pose((0.0, 0.0, 0.0), rpy_to_matrix(math.pi, 0.0, 0.0))
+        jp, jo = pose_to_pq(X_IJ)
+        self.constraint = p.createConstraint(
+            self.arm, FLANGE_LINK, self.shaft, -1, p.JOINT_FIXED, [0.0, 0.0, 0.0], jp,
+            [0.0, 0.0, 0.5 * self.spec.shaft_length_m], parentFrameOrientation=jo, physicsClientId=cid,
+        )
+        p.changeConstraint(self.constraint, maxForce=2000.0, erp=0.8, physicsClientId=cid)
+        p.setJointMotorControlArray(
+            self.arm, list(ARM_JOINTS), p.POSITION_CONTROL, targetPositions=list(q),
+            forces=self.joint_efforts(), physicsClientId=cid,
+        )
+        return list(q)
+
+    def joint_efforts(self) -> list[float]:
+        """The URDF effort limits of the six arm joints, N m."""
+        return [float(p.getJointInfo(self.arm, j, physicsClientId=self.client)[10]) for j in ARM_JOINTS]
+
+    # ------------------------------------------------------------------ running
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the start, s."""
+        return self._steps * self.dt_s
+
+    def step(self) -> None:
+        """One physics step; records the contact wrench on the shaft."""
+        p.stepSimulation(physicsClientId=self.client)
+        self._steps += 1
+        self.last_contact = self.contact_wrench_W()
+        f = float(np.linalg.norm(self.last_contact.f_W))
+        if f > self.peak_contact_force_n:
+            self.peak_contact_force_n = f
+
+    def contact_wrench_W(self) -> ContactSample:
+        """The sum of all contact forces on the shaft, about the world origin, W's axes."""
+        fx = fy = fz = tx = ty = tz = 0.0
+        for cp in p.getContactPoints(bodyA=self.shaft, physicsClientId=self.client):
+            # Normal along contactNormalOnB (B toward A = onto the shaft); PyBullet
+            # reports the friction forces with the sign of their action on B.
+            n, fn = cp[7], cp[9]
+            d1, f1, d2, f2 = cp[11], cp[10], cp[13], cp[12]
+            gx = fn * n[0] - f1 * d1[0] - f2 * d2[0]
+            gy = fn * n[1] - f1 * d1[1] - f2 * d2[1]
+            gz = fn * n[2] - f1 * d1[2] - f2 * d2[2]
+            rx, ry, rz = cp[5]
+            fx, fy, fz = fx + gx, fy + gy, fz + gz
+            tx += ry * gz - rz * gy
+            ty += rz * gx - rx * gz
+            tz += rx * gy - ry * gx
+        return ContactSample(np.array([fx, fy, fz]), np.array([tx, ty, tz]))
+
+    def flange_pose_W(self) -> Mat:
+        """The flange (link6) pose from the arm's joint state, ``X_WF``."""
+        ls = p.getLinkState(self.arm, FLANGE_LINK, computeForwardKinematics=True, physicsClientId=self.client)
+        return pose_from_pq(ls[4], ls[5])
+
+    def joint_positions(self) -> list[float]:
+        """The six arm joint angles, rad."""
+        return [float(s[0]) for s in p.getJointStates(self.arm, list(ARM_JOINTS), physicsClientId=self.client)]
+
+    def shaft_tool_pose_W(self) -> Mat:
+        """Ground truth: the real pose of the shaft-bottom centre, ``X_WTool``."""
+        pos, orn = p.getBasePositionAndOrientation(self.shaft, physicsClientId=self.client)
+        return pose_from_pq(pos, orn) @ translation((0.0, 0.0, -0.5 * self.spec.shaft_length_m))
+
+    def tool_in_true_T(self) -> Mat:
+        """Ground truth: the shaft-bottom pose in the real hole frame."""
+        return inverse(self.X_WT_true) @ self.shaft_tool_pose_W()
+
+    def insertion_depth_m(self) -> float:
+        """Ground truth: depth of the shaft-bottom centre below the hole mouth, m (negative above)."""
+        return -float(self.tool_in_true_T()[2, 3])
+
+    def inserted(self) -> bool:
+        """Ground truth: the shaft bottom is within tolerance of the hole bottom, inside the hole."""
+        X = self.tool_in_true_T()
+        lateral = max(abs(X[0, 3]), abs(X[1, 3]))
+        depth = -X[2, 3]
+        return bool(
+            depth >= self.spec.hole_depth_m - self.spec.insert_tolerance_m
+            and lateral <= 0.5 * self.spec.hole_side_m
+        )
+
+    def close(self) -> None:
+        """Disconnect from PyBullet (idempotent)."""
+        if not self._closed:
+            p.disconnect(physicsClientId=self.client)
+            self._closed = True
+
+    def __enter__(self) -> "World":
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
