@@ -293,7 +293,7 @@ crs_dry_run_json(TaskText, Variant, ScriptText, Json) :-
     parse_script(ScriptText, Script),
     dry_run(Task, Variant, Script, Trace),
     maplist(trace_json, Trace, Items0),
-    append(Items, [result(Result)], Items0),
+    once(append(Items, [result(Result)], Items0)),
     term_text(Result, RT),
     (   Result == success -> Ok = true ; Ok = false ),
     term_text(Task, TT),
