@@ -62,10 +62,11 @@ def library_dir() -> Path:
             raise CrsError(f"CRS_PROLOG_DIR={override}: no {LIBRARY_FILE} there")
         return path
     try:
-        root = importlib.resources.files("crs_py.prolog")
-        candidate = Path(str(root))
-        if (candidate / LIBRARY_FILE).is_file() or candidate.is_dir():
-            return candidate
+        # A namespace package (no __init__.py) gives a MultiplexedPath, whose
+        # joinpath is a real file path in the directory that holds the file.
+        entry = importlib.resources.files("crs_py.prolog").joinpath(LIBRARY_FILE)
+        if entry.is_file():
+            return Path(str(entry)).parent
     except (ModuleNotFoundError, TypeError):
         pass
     # An editable checkout whose prolog/ has no __init__.py yet: the

@@ -22,6 +22,7 @@ from crs_py.errors import (
     SkillFileError,
     UnknownSkillError,
 )
+from crs_py.prolog_engine import PrologEngine
 from crs_py.session import LIBRARY_FILE, Session, library_dir
 
 STAND_IN = """\
@@ -55,10 +56,18 @@ user:term_expansion((H :=> _), user:rule_seen(H)).
 
 
 @pytest.fixture(scope="module")
-def stand_in(tmp_path_factory: pytest.TempPathFactory) -> Path:
+def stand_in_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("stand_in") / "crs_stand_in.pl"
     path.write_text(STAND_IN)
     return path
+
+
+@pytest.fixture()
+def stand_in(stand_in_file: Path) -> Iterator[Path]:
+    """The stand-in library; unloaded afterwards (its hooks are process-wide)."""
+    yield stand_in_file
+    with PrologEngine("unload stand-in") as engine:
+        engine.call("user", "unload_file", [str(stand_in_file)])
 
 
 def open_stand_in(stand_in: Path, files: tuple[Path, ...] = ()) -> Session:

@@ -1,0 +1,209 @@
+"""``crs fsa stats|show`` through real processes, and the dot renderer.
+
+The command tests run the installed ``crs`` script in child processes
+against the real skill language. The renderer tests at the end feed
+hand-written automata to ``crs_py.fsa_render`` to test its layout logic.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import re
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from crs_py import fsa_render
+
+CRS = str(Path(sys.executable).with_name("crs"))
+
+
+def crs(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None
+        ) -> subprocess.CompletedProcess[str]:
+    full_env = dict(os.environ)
+    full_env.pop("CRS_PROLOG_DIR", None)
+    full_env.update(env or {})
+    return subprocess.run(
+        [CRS, *args], capture_output=True, text=True, timeout=120, env=full_env,
+        stdin=subprocess.DEVNULL, cwd=cwd,
+    )
+
+
+def stats(*args: str) -> dict[str, Any]:
+    proc = crs("fsa", "stats", *args, "--json")
+    assert proc.returncode == 0, proc.stderr
+    out = json.loads(proc.stdout)
+    assert isinstance(out, dict)
+    return out
+
+
+# ------------------------------------------------------------ done-when
+
+
+def test_approach_to_has_10_states_new_and_16_legacy() -> None:
+    new = stats("approach_to")
+    assert str(new["name"]).startswith("approach_to") and new["variant"] == "new"
+    assert new["states"] == 10
+    legacy = stats("approach_to", "--variant", "legacy")
+    assert legacy["variant"] == "legacy" and legacy["states"] == 16
+
+
+def test_fit_product_has_100_states() -> None:
+    assert stats("fit(d1,d2)")["states"] == 100
+
+
+def test_primitive_and_text_output() -> None:
+    prim = stats("position_to_s")
+    assert prim["states"] == 4
+    assert prim["transitions"] == 12
+    proc = crs("fsa", "stats", "approach_to")
+    assert proc.returncode == 0, proc.stderr
+    assert re.search(r"states:\s+10\b", proc.stdout)
+    assert "initial:" in proc.stdout and "fail:" in proc.stdout
+
+
+def test_unknown_name_exits_2_naming_it() -> None:
+    proc = crs("fsa", "stats", "fly_to(d1)", "--json")
+    assert proc.returncode == 2
+    assert "fly_to(d1)" in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_syntax_error_in_skill_file_exits_2_with_file_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad_skills.pl"
+    bad.write_text("my_touch(D) :=> approach_to(D) >> touch_to(D).\n"
+                   "my_fit(D1, D2) :=> approach_to(D1) * .\n")
+    for args in (["fsa", "stats", "approach_to", str(bad)],
+                 ["fsa", "show", "approach_to", str(bad)],
+                 ["fsa", "stats", "approach_to", "--json", str(bad)]):
+        proc = crs(*args)
+        assert proc.returncode == 2, (args, proc.stdout, proc.stderr)
+        assert f"{bad.resolve()}:2:" in proc.stderr
+        assert proc.stdout == ""
+
+
+def test_user_skill_file_is_consulted(tmp_path: Path) -> None:
+    mine = tmp_path / "mine.pl"
+    mine.write_text("my_touch(D) :=> approach_to(D) >> touch_to(D).\n")
+    proc = crs("fsa", "stats", "approach_to", "--json", str(mine))
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["states"] == 10
+
+
+# ----------------------------------------------------------------- show
+
+
+def test_show_dot_to_stdout_marks_sets() -> None:
+    proc = crs("fsa", "show", "approach_to", "--format", "dot")
+    assert proc.returncode == 0, proc.stderr
+    dot = proc.stdout
+    assert dot.startswith("digraph")
+    assert '"[l,m]"' in dot  # states named [F,P]
+    assert "doublecircle" in dot  # success states
+    assert "start ->" in dot  # initial marker
+    assert "legend" in dot
+    # the dot text is valid: Graphviz accepts it
+    check = subprocess.run(["dot", "-Tsvg"], input=dot, capture_output=True, text=True,
+                           timeout=60)
+    assert check.returncode == 0, check.stderr
+
+
+def test_show_png_and_svg_files(tmp_path: Path) -> None:
+    png = tmp_path / "a.png"
+    proc = crs("fsa", "show", "approach_to", "--format", "png", "-o", str(png))
+    assert proc.returncode == 0, proc.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    svg = tmp_path / "fit.svg"
+    proc = crs("fsa", "show", "fit(d1,d2)", "--format", "svg", "-o", str(svg))
+    assert proc.returncode == 0, proc.stderr
+    text = svg.read_text()
+    assert "<svg" in text
+    assert "not drawn" in text  # the big product was collapsed
+
+
+def test_show_unwritable_output_exits_2(tmp_path: Path) -> None:
+    proc = crs("fsa", "show", "approach_to", "-o", str(tmp_path / "no" / "dir" / "x.dot"))
+    assert proc.returncode == 2
+    assert "cannot write" in proc.stderr
+
+
+# ------------------------------------------------------- renderer (logic)
+
+SMALL: dict[str, Any] = {
+    "name": "position_to_s", "variant": "new", "kind": "primitive", "states": 4,
+    "state_list": ["msl", "m", "s", "l"],
+    "transitions": [
+        {"from": "msl", "input": "more", "to": "m", "output": "down"},
+        {"from": "msl", "input": "suit", "to": "s", "output": "hold"},
+        {"from": "msl", "input": "less", "to": "l", "output": "up"},
+        {"from": "m", "input": "suit", "to": "msl", "output": "hold"},
+        {"from": "m", "input": "less", "to": "msl", "output": "hold"},
+        {"from": "m", "input": "more", "to": "m", "output": "down"},
+    ],
+    "initial": ["msl"], "success": ["s"], "fail": ["l"],
+}
+
+
+def test_stats_counts_and_sets() -> None:
+    s = fsa_render.stats(SMALL)
+    assert s["states"] == 4 and s["transitions"] == 6 and s["inputs"] == 3
+    assert s["initial"] == ["msl"] and s["success"] == ["s"] and s["fail"] == ["l"]
+
+
+def test_small_dot_merges_parallel_edges_with_all_labels() -> None:
+    dot = fsa_render.to_dot(SMALL)
+    edges = [ln for ln in dot.splitlines() if "->" in ln and "start" not in ln]
+    assert len(edges) == 5  # m->msl carries two labels on one edge
+    merged = [ln for ln in edges if 'label="suit less /hold"' in ln]
+    assert len(merged) == 1  # inputs grouped by their common output
+    assert "more /down" in dot
+
+
+def product_automaton(n: int) -> dict[str, Any]:
+    pairs = [[f, p] for f in "lsm" for p in "lsm"] + [["msl", "msl"]]
+    states = [[a, b] for a in pairs[:n] for b in pairs[:n]]
+    transitions = [
+        {"from": s, "input": [[i, "suit"], ["suit", "suit"]], "to": s, "output": "hold"}
+        for s in states for i in ("less", "suit")
+    ] + [
+        {"from": s, "input": [["more", "suit"], ["suit", "suit"]], "to": states[0],
+         "output": "hold"} for s in states[1:]
+    ]
+    return {"name": "fit(d1,d2)", "variant": "new", "states": len(states),
+            "state_list": states, "transitions": transitions,
+            "initial": [states[0]], "success": [states[-1]], "fail": []}
+
+
+def test_big_product_is_collapsed_and_clustered() -> None:
+    fsa = product_automaton(10)
+    assert fsa["states"] == 100
+    dot = fsa_render.to_dot(fsa)
+    assert dot.count("subgraph cluster_") == 10
+    assert "200 not drawn" in dot  # the self-loops
+    edges = [ln for ln in dot.splitlines()
+             if "->" in ln and "start" not in ln and "invis" not in ln]
+    # 99 moves to states[0]: 9 in its own box, 90 from the 9 other boxes
+    assert "9 transitions not drawn" in dot
+    assert len(edges) == 9 and all("lhead=cluster_0" in ln for ln in edges)
+    assert all('label="×10"' in ln for ln in edges)
+    small = fsa_render.to_dot(product_automaton(2))  # 4 states: not collapsed
+    assert "subgraph" not in small and "not drawn" not in small
+
+
+def test_real_fit_picture_stays_small() -> None:
+    proc = crs("fsa", "show", "fit(d1,d2)")
+    assert proc.returncode == 0, proc.stderr
+    edges = [ln for ln in proc.stdout.splitlines() if "->" in ln]
+    assert 0 < len(edges) < 60
+
+
+def test_render_formats() -> None:
+    dot = fsa_render.to_dot(SMALL)
+    assert fsa_render.render(dot, "dot") == dot.encode()
+    assert fsa_render.render(dot, "svg").lstrip().startswith(b"<?xml")
+    with pytest.raises(Exception, match="format"):
+        fsa_render.render(dot, "gif")

@@ -1,0 +1,85 @@
+"""``crs reduce`` through real processes against the real skill language.
+
+``test_format_tree_*`` feeds a hand-written tree to the formatter to test
+its layout logic alone.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from crs_py.cli.reduce_cmd import format_tree
+
+CRS = str(Path(sys.executable).with_name("crs"))
+
+
+def crs(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
+    env = dict(os.environ)
+    env.pop("CRS_PROLOG_DIR", None)
+    return subprocess.run([CRS, *args], capture_output=True, text=True, timeout=120,
+                          env=env, stdin=subprocess.DEVNULL, cwd=cwd)
+
+
+def test_peg_in_hole_tree_shows_skills_and_rule_locations() -> None:
+    proc = crs("reduce", "peg_in_hole")
+    assert proc.returncode == 0, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert lines[0].startswith("peg_in_hole")
+    text = proc.stdout
+    for skill in ("touch(d2)", "fit(d1,d2)", "insert(d2)", "approach_to(d2)",
+                  "keep_to_leave(d2)", "position_to_s(d2)"):
+        assert skill in text.replace(" ", ""), skill
+    assert "skill_base.pl:" in text  # rules carry their file:line
+    assert any(line.startswith(("├─", "└─")) for line in lines[1:])
+
+
+def test_json_tree() -> None:
+    proc = crs("reduce", "touch(d2)", "--json")
+    assert proc.returncode == 0, proc.stderr
+    tree = json.loads(proc.stdout)
+    assert {"process", "kind", "children"} <= set(tree)
+    assert len(tree["children"]) >= 1
+
+
+def test_user_rule_with_its_file_and_line(tmp_path: Path) -> None:
+    mine = tmp_path / "mine.pl"
+    mine.write_text("% my skills\n\nmy_touch(D) :=> approach_to(D) >> touch_to(D).\n")
+    proc = crs("reduce", "my_touch(d2)", str(mine), cwd=tmp_path)
+    assert proc.returncode == 0, proc.stderr
+    first = proc.stdout.splitlines()[0]
+    assert first.startswith("my_touch(d2)")
+    assert "mine.pl:3" in first
+
+
+def test_unknown_task_exits_2() -> None:
+    proc = crs("reduce", "make_coffee")
+    assert proc.returncode == 2
+    assert "make_coffee" in proc.stderr
+
+
+def test_syntax_error_exits_2_with_file_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bad.pl"
+    bad.write_text("ok_skill :=> touch(d2).\nbroken :=> touch(d2) >> .\n")
+    proc = crs("reduce", "peg_in_hole", str(bad))
+    assert proc.returncode == 2
+    assert f"{bad.resolve()}:2:" in proc.stderr
+    assert proc.stdout == ""
+
+
+def test_format_tree_layout() -> None:
+    tree = {"process": "t", "kind": "task", "file": "/w/a.pl", "line": 4, "children": [
+        {"process": "s1", "kind": "skill", "children": [
+            {"process": "p", "kind": "primitive", "children": []}]},
+        {"process": "s2", "kind": "skill", "file": "/w/b.pl", "line": 9, "children": []},
+    ]}
+    text = format_tree(tree, "/w")
+    assert text.splitlines() == [
+        "t  [task]  a.pl:4",
+        "├─ s1  [skill]",
+        "│  └─ p  [primitive]",
+        "└─ s2  [skill]  b.pl:9",
+    ]
