@@ -29,8 +29,8 @@ Semantics (MODEL.md sections 3-5, our reconstruction):
     its Final is the tuple of states.
   - With Final: (1) if Final is in the skill's goal the skill succeeds;
     (2) else if the next stage's initial contains Final (AND over its
-    directions; a direction the skill has not seen yet, still
-    `[msl,msl]`, is accepted) the mode switches and the next stage runs;
+    directions; a direction at `[msl,msl]`, not known at this
+    tick or not used yet, is accepted) the mode switches and the next stage runs;
     (3) else, in a stage of two or more directions, every failed direction
     D whose state is in the initial set of an adjustment control skill
     (adjustment_skill/1: approach_to, then touch_to) is adjusted: that
