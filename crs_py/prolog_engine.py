@@ -108,7 +108,7 @@ _Q_FLAGS = _pl.PL_Q_NODEBUG | _pl.PL_Q_CATCH_EXCEPTION
 
 _BRIDGE_SOURCE = r"""
 :- module(crs_bridge,
-          [ consult_checked/3,
+          [ consult_checked/4,
             once_text/3,
             error_message/2,
             claim/1,
@@ -117,18 +117,20 @@ _BRIDGE_SOURCE = r"""
           ]).
 :- dynamic collecting/1, collected/5, engine_open/1.
 
-%!  consult_checked(+File, +Module, -Messages) is det.
+%!  consult_checked(+File, +Module, +If, -Messages) is det.
 %
-%   Load File into Module, collecting every error and warning message
-%   printed meanwhile as [Kind, File, Line, Column, Text] lists.  An
-%   exception thrown by the load itself is collected as an error.
-consult_checked(File, Module, Messages) :-
+%   Load File into Module (If is the if/1 option of load_files/2: `true`
+%   or `not_loaded`), collecting every error and warning message printed
+%   meanwhile as [Kind, File, Line, Column, Text] lists.  An exception
+%   thrown by the load itself is collected as an error.
+consult_checked(File, Module, If, Messages) :-
     must_be(atom, File),
     must_be(atom, Module),
+    must_be(oneof([true, not_loaded]), If),
     retractall(collected(_, _, _, _, _)),
     setup_call_cleanup(
         asserta(collecting(File), Ref),
-        catch(load_files(Module:File, [if(true)]), E,
+        catch(load_files(Module:File, [if(If)]), E,
               record_message(error, E, File)),
         erase(Ref)),
     findall([K, F, L, C, T], retract(collected(K, F, L, C, T)), Messages).
@@ -659,7 +661,11 @@ class PrologEngine:
     # --------------------------------------------------------------- consult
 
     def consult(
-        self, path: str | os.PathLike[str], module: str = "user", track: bool = True
+        self,
+        path: str | os.PathLike[str],
+        module: str = "user",
+        track: bool = True,
+        reload: bool = True,
     ) -> None:
         """Load (or reload) a Prolog file; any error or warning undoes the load.
 
@@ -669,6 +675,8 @@ class PrologEngine:
                 module header of its own.
             track: Unload the file again on :meth:`close` (user files); a
                 library passes ``False`` and stays loaded in the process.
+            reload: Load the file even when it is loaded already (user
+                files); ``False`` loads it once per process (libraries).
 
         Raises:
             SkillFileError: The file is missing, or loading it printed an
@@ -679,7 +687,10 @@ class PrologEngine:
         file = str(Path(path).resolve())
         if not Path(file).is_file():
             raise SkillFileError(str(path), 0, 0, "no such file")
-        result = self.call("crs_bridge", "consult_checked", [file, module], 1)
+        result = self.call(
+            "crs_bridge", "consult_checked",
+            [file, module, "true" if reload else "not_loaded"], 1,
+        )
         raw = result[0] if result else []
         messages = [_load_message(m) for m in raw] if isinstance(raw, list) else []
         if messages:

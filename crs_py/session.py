@@ -14,9 +14,10 @@ Lifetime rules (pyswip's engine is process-global):
 * A Session is used from the thread that opened it; a call from any other
   thread raises :class:`~crs_py.errors.CrsError` before Prolog is touched.
 * Closing unloads every user file the Session consulted and removes the
-  foreign predicates it registered. The library stays loaded in the process
-  but is reloaded when the next Session opens, so parameters changed with
-  :meth:`Session.kb_set_param` do not leak into the next Session.
+  foreign predicates it registered. The library is loaded once per process
+  and stays loaded; every Session calls the library's ``kb_reset/0`` when it
+  opens, so parameters changed with :meth:`Session.kb_set_param` do not leak
+  into the next Session.
 * A file with any syntax error or load warning raises
   :class:`~crs_py.errors.SkillFileError` (file:line:column) and is unloaded
   again first, so nothing half-loaded runs. When the constructor's files
@@ -104,10 +105,13 @@ class Session:
         self._api_module = api_module
         self._engine = PrologEngine("Session")
         try:
-            if library is True:
-                self._engine.consult(library_dir() / LIBRARY_FILE, track=False)
-            elif library is not False:
-                self._engine.consult(Path(library), track=False)
+            if library is not False:
+                path = library_dir() / LIBRARY_FILE if library is True else Path(library)
+                self._engine.consult(path, track=False, reload=False)
+                self._engine.once(
+                    f"( current_predicate({api_module}:kb_reset/0)"
+                    f" -> {api_module}:kb_reset ; true )"
+                )
             for path in files:
                 self.consult(path)
         except BaseException:

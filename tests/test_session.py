@@ -27,7 +27,7 @@ from crs_py.session import LIBRARY_FILE, Session, library_dir
 
 STAND_IN = """\
 :- module(crs_stand_in, [op(1200, xfx, :=>), op(550, xfy, >>)]).
-:- dynamic param/2, user:rule_seen/1.
+:- dynamic param/2, user:rule_seen/1, active/0.
 param(gain, 1.0).
 crs_fsa_json(Name, Variant, Json) :-
     must_be(oneof([new, legacy]), Variant),
@@ -45,13 +45,14 @@ crs_reduce_json(Task, Json) :-
 crs_kb_json(Json) :-
     param(gain, G),
     format(atom(Json), '{"gain":~w}', [G]).
+kb_reset :- retractall(param(_, _)), assertz(param(gain, 1.0)).
 kb_set_param(K, V) :-
     (   param(K, _)
     ->  must_be(number, V), retractall(param(K, _)), assertz(param(K, V))
     ;   throw(error(existence_error(parameter, K), _))
     ).
 :- multifile user:term_expansion/2.
-user:term_expansion((H :=> _), user:rule_seen(H)).
+user:term_expansion((H :=> _), user:rule_seen(H)) :- crs_stand_in:active.
 """
 
 
@@ -64,14 +65,27 @@ def stand_in_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
 @pytest.fixture()
 def stand_in(stand_in_file: Path) -> Iterator[Path]:
-    """The stand-in library; unloaded afterwards (its hooks are process-wide)."""
+    """The stand-in library, active for one test.
+
+    A library stays loaded for the whole process, so its term-expansion hook
+    only acts while ``crs_stand_in:active`` holds; afterwards it is retracted
+    and the real skill language loads and reads ``:=>`` rules undisturbed.
+    """
     yield stand_in_file
-    with PrologEngine("unload stand-in") as engine:
-        engine.call("user", "unload_file", [str(stand_in_file)])
+    with PrologEngine("deactivate stand-in") as engine:
+        engine.once("retractall(crs_stand_in:active)")
 
 
 def open_stand_in(stand_in: Path, files: tuple[Path, ...] = ()) -> Session:
-    return Session(files, library=stand_in, api_module="crs_stand_in")
+    session = Session(library=stand_in, api_module="crs_stand_in")
+    try:
+        session.once("( crs_stand_in:active -> true ; assertz(crs_stand_in:active) )")
+        for path in files:
+            session.consult(path)
+    except BaseException:
+        session.close()
+        raise
+    return session
 
 
 @pytest.fixture()
@@ -134,7 +148,7 @@ def test_bad_file_in_constructor_closes_the_session(stand_in: Path, tmp_path: Pa
     bad = tmp_path / "bad.pl"
     bad.write_text("good(1).\nbad(X :=> y.\n")
     with pytest.raises(SkillFileError) as info:
-        open_stand_in(stand_in, (bad,))
+        Session([bad], library=stand_in, api_module="crs_stand_in")
     assert info.value.line == 2 and info.value.file == str(bad.resolve())
     # the failed Session released the engine: a new one opens
     with open_stand_in(stand_in) as s:
@@ -158,7 +172,7 @@ def test_second_session_refused_and_reopen_resets(stand_in: Path, tmp_path: Path
     with open_stand_in(stand_in) as second:
         with pytest.raises(UnknownSkillError):
             second.reduce("my_skill")  # the user file was unloaded
-        assert second.kb() == {"gain": 1.0}  # the library was reloaded
+        assert second.kb() == {"gain": 1.0}  # kb_reset/0 ran at open
 
 
 def test_real_library_loads_and_answers() -> None:
