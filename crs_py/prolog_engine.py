@@ -48,6 +48,7 @@ from __future__ import annotations
 import ctypes
 import itertools
 import os
+import re
 import threading
 from dataclasses import dataclass
 from pathlib import Path
@@ -810,11 +811,14 @@ def _load_message(raw: Value) -> LoadMessage:
     """A LoadMessage from consult_checked's [Kind, File, Line, Column, Text]."""
     if isinstance(raw, list) and len(raw) == 5:
         kind, file, line, column, text = raw
+        # Prolog's own text of a syntax error starts with its location
+        # (0-based column); the exception already names it, 1-based.
+        detail = re.sub(r"^\S+:\d+:\d+: ", "", str(text))
         return LoadMessage(
             str(kind), str(file),
             line if isinstance(line, int) else 0,
             column if isinstance(column, int) else 0,
-            str(text),
+            detail,
         )
     return LoadMessage("error", "", 0, 0, str(raw))
 
