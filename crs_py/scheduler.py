@@ -1,0 +1,364 @@
+"""The CRS scheduler: runs a reduced task against a work cell, one control tick at a time.
+
+The semantics live in Prolog (``prolog/executor.pl``): the automata, the
+products, mode switching by set inclusion and adjustment, the same code the
+dry run uses. This module owns what Prolog does not: process lifecycle,
+message routing and time.
+
+One control tick (the paper's Fig. 11 loop):
+
+1. Sensor: read the wrist wrench and tool pose, express both in the task frame
+   T and quantise each active (direction, quantity) against its current range.
+2. Coordinate transformation: updated by the Sensor with the new tool pose.
+3. FSA: every live automaton steps in Prolog, in ONE bridge call
+   (``crs_exec_tick/5``): the parallel processes of a product step in the same
+   tick; when a stage reaches its Final, Prolog routes that Out message to the
+   next serial process (or to an adjustment) within the same call.
+4. Robot: the per-direction outputs (mode, up/down/hold, range) become a tool
+   motion, then joint commands; 5. the world steps.
+
+Python mirrors the process tree: each control-skill stage is a
+:class:`~crs_py.trace.Step` with its start time, end time and Final state (the
+Out message). Every process has a time limit (default
+:attr:`SchedulerConfig.default_time_limit_s`, overridable per control skill or
+skill name). A time-out, a force-limit stop, a sensor fault, an unreachable pose
+or a Python exception ends the task cleanly as a failure with its reason, the
+robot holding, and the trace kept.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+from crs_py.errors import CrsError, SafetyStop, SensorFault, UnreachablePoseError
+from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
+from crs_py.session import Session
+from crs_py.trace import RunResult, Step, TickRecord
+
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
+    from crs_sim.cell import Cell
+    from crs_sim.world import World
+    from crs_py.scenario import Scenario
+
+Observer = Callable[["World", TickRecord], None]
+
+DIRECTIONS = ("d1", "d2", "d3")
+
+
+@dataclass(frozen=True)
+class SchedulerConfig:
+    """Speeds and time limits of the scheduler (SI).
+
+    Attributes:
+        position_speed_m_s: Tool speed of position-mode ``up``/``down``, per
+            direction; directions not listed use ``default_position_speed_m_s``.
+        default_position_speed_m_s: Position-mode speed of unlisted directions.
+        force_speed_m_s: Largest tool speed in force mode.
+        default_time_limit_s: Time limit of every control-skill process.
+        time_limits_s: Per process name (``"touch_to"``, ``"fit"``,
+            ``"approach_to(d1)"``...), a time limit that overrides the default;
+            a skill name limits the whole skill.
+        task_time_limit_s: Time limit of the whole task.
+    """
+
+    position_speed_m_s: Mapping[str, float] = field(
+        default_factory=lambda: {"d2": 0.01, "d1": 0.006, "d3": 0.006}
+    )
+    default_position_speed_m_s: float = 0.006
+    force_speed_m_s: float = 0.01
+    default_time_limit_s: float = 8.0
+    time_limits_s: Mapping[str, float] = field(default_factory=dict)
+    task_time_limit_s: float = 30.0
+
+
+def _limit_for(config: SchedulerConfig, name: str) -> float:
+    """The time limit of a process, by full name or by functor (``touch_to``)."""
+    if name in config.time_limits_s:
+        return config.time_limits_s[name]
+    functor = name.split("(", 1)[0]
+    return config.time_limits_s.get(functor, config.default_time_limit_s)
+
+
+class ProcessTimeout(CrsError):
+    """A process ran past its time limit."""
+
+    def __init__(self, process: str, limit_s: float) -> None:
+        self.process = process
+        super().__init__(f"{process} ran past its time limit of {limit_s:g} s")
+
+
+@dataclass
+class _Live:
+    """A live process mirrored in Python: a skill or a control-skill stage."""
+
+    name: str
+    t_start_s: float
+    limit_s: float
+
+
+class Scheduler:
+    """Runs one task in one cell with the skill base of one Session.
+
+    Args:
+        session: The Prolog session (skill base and user files loaded).
+        cell: The work cell (world, robot library, Sensor, Robot processes).
+        variant: Automaton variant, ``"new"`` or ``"legacy"``.
+        config: Speeds and time limits.
+        trace: Keep a :class:`TickRecord` per tick.
+        observer: Called with the world and the tick record every tick.
+    """
+
+    def __init__(
+        self,
+        session: Session,
+        cell: "Cell",
+        *,
+        variant: str = "new",
+        config: SchedulerConfig | None = None,
+        trace: bool = True,
+        observer: Observer | None = None,
+    ) -> None:
+        self.session = session
+        self.cell = cell
+        self.variant = variant
+        self.config = config or SchedulerConfig()
+        self.trace_on = trace
+        self.observer = observer
+        self.records: list[TickRecord] = []
+        self.steps: list[Step] = []
+        self.events: list[tuple[float, str]] = []
+        self.peak_force_n = 0.0
+        self._ranges: dict[str, tuple[float, float, float, float]] = {}
+
+    # ----------------------------------------------------------------- run
+
+    def run(self, task: str) -> RunResult:
+        """Run ``task`` to its end; never raises for a failure of the task itself.
+
+        Returns:
+            The result, judged from the world's ground truth
+            (:meth:`crs_sim.world.World.inserted`) for success, with the
+            Prolog executor's verdict in ``reason`` when it failed.
+
+        Raises:
+            UnknownSkillError, ParameterError: The task is not in the skill base
+                or is malformed (bad input, before anything moves).
+        """
+        handle = ExecHandle(self.session, task, self.variant)
+        try:
+            reason = self._loop(handle)
+        finally:
+            handle.close()
+        world = self.cell.world
+        inserted = bool(world.inserted())
+        if reason == "success" and not inserted and task == "peg_in_hole":
+            reason = "believed_success_not_inserted"
+        success = reason == "success" and (inserted or task != "peg_in_hole")
+        return RunResult(
+            success=success,
+            reason="inserted" if success and task == "peg_in_hole" else reason,
+            sim_time_s=world.time_s,
+            peak_force_n=self.peak_force_n,
+            insertion_depth_mm=world.insertion_depth_m() * 1e3,
+            steps=self.steps,
+            trace=self.records,
+        )
+
+    # ------------------------------------------------------------ internals
+
+    def _apply_ranges(self, commands: Mapping[str, DirCommand]) -> None:
+        """Give the Sensor the ranges of the directions the stage controls."""
+        changed: dict[str, tuple[float, float]] = {}
+        for d, cmd in commands.items():
+            rng = cmd.range
+            if self._ranges.get(d) != rng:
+                self._ranges[d] = rng
+                changed[f"{d}/position"] = (rng[0], rng[1])
+                changed[f"{d}/force"] = (rng[2], rng[3])
+        if changed:
+            self.cell.sensor.set_ranges(changed)
+
+    def _robot_commands(
+        self, commands: Mapping[str, DirCommand], hold: bool
+    ) -> dict[str, dict[str, Any]]:
+        cfg = self.config
+        robot: dict[str, dict[str, Any]] = {}
+        for d, cmd in commands.items():
+            mode = cmd.mode
+            output = "hold" if hold else cmd.output
+            rng = cmd.range
+            if mode == "position":
+                speed = cfg.position_speed_m_s.get(d, cfg.default_position_speed_m_s)
+                robot[d] = {"mode": "position", "output": output, "speed": speed}
+            else:
+                if hold:
+                    robot[d] = {"mode": "position", "output": "hold", "speed": 0.0}
+                else:
+                    robot[d] = {
+                        "mode": "force",
+                        "output": output,
+                        "speed": cfg.force_speed_m_s,
+                        "range": (float(rng[2]), float(rng[3])),
+                    }
+        return robot
+
+    def _process_changes(self, info: TickInfo, t_s: float, live: dict[str, _Live]) -> None:
+        """Mirror skill and stage lifecycle from the executor's view of this tick.
+
+        A stage whose phase is replaced has ended; the states at that tick are
+        its Final (the Out message handed to the next serial process).
+        """
+        for ev in info.events:
+            self.events.append((t_s, ev))
+        skill = info.skill
+        phase = info.phase if info.phase != "none" else ""
+        states = info.states
+        final = ",".join(f"{d}:{s}" for d, s in sorted(states.items()))
+        for kind, name in (("skill", skill), ("stage", phase)):
+            cur = live.get(kind)
+            if cur is not None and cur.name != name:
+                if kind == "stage":
+                    self.steps.append(Step(cur.name, final, cur.t_start_s, t_s))
+                del live[kind]
+            if name and kind not in live:
+                live[kind] = _Live(name, t_s, _limit_for(self.config, name))
+
+    def _check_time(self, t_s: float, live: Mapping[str, _Live]) -> None:
+        if t_s >= self.config.task_time_limit_s:
+            raise ProcessTimeout("task", self.config.task_time_limit_s)
+        for proc in live.values():
+            if t_s - proc.t_start_s > proc.limit_s:
+                raise ProcessTimeout(proc.name, proc.limit_s)
+
+    def _hold(self) -> None:
+        """Bring the robot to rest: hold position in every direction, let physics settle."""
+        try:
+            robot = self.cell.robot
+            if robot.stopped:
+                self.cell.settle(5)
+                return
+            reading = self.cell.sensor.read()
+            self.cell.robot.command(
+                {d: {"mode": "position", "output": "hold", "speed": 0.0} for d in DIRECTIONS}, reading
+            )
+            self.cell.library.advance()
+        except CrsError:
+            self.cell.settle(5)
+
+    def _loop(self, handle: ExecHandle) -> str:
+        cell = self.cell
+        live: dict[str, _Live] = {}
+        info = handle.info()
+        self._process_changes(info, cell.world.time_s, live)
+        commands = info.commands
+        self._apply_ranges(commands)
+        status = info.status
+        try:
+            while status == "running":
+                t_s = cell.world.time_s
+                self._check_time(t_s, live)
+                reading = cell.sensor.read()
+                if reading.valid:
+                    self.peak_force_n = max(self.peak_force_n, reading.force_magnitude_n)
+                    dirs = info.active or tuple(commands)
+                    q = reading.qualitative
+                    f_in = [q[f"{d}/force"] for d in dirs]
+                    p_in = [q[f"{d}/position"] for d in dirs]
+                    info = handle.tick(dirs, f_in, p_in)
+                    commands = info.commands
+                    self._apply_ranges(commands)
+                    status = info.status
+                    self._process_changes(info, cell.world.time_s, live)
+                robot_cmds = self._robot_commands(commands, hold=not reading.valid or status != "running")
+                cell.robot.command(robot_cmds, reading)
+                cell.library.advance()
+                if self.trace_on or self.observer is not None:
+                    self._record(reading, robot_cmds, info)
+        except SafetyStop as exc:
+            self._close_stage(live, "stopped")
+            self._hold()
+            return exc.reason
+        except SensorFault as exc:
+            self._close_stage(live, "sensor_fault")
+            self._hold()
+            self.events.append((cell.world.time_s, f"sensor_fault: {exc}"))
+            return "sensor_fault"
+        except UnreachablePoseError as exc:
+            self._close_stage(live, "unreachable")
+            self._hold()
+            self.events.append((cell.world.time_s, f"unreachable: {exc}"))
+            return "unreachable_pose"
+        except ProcessTimeout as exc:
+            self._close_stage(live, "timeout")
+            self._hold()
+            return f"timeout({exc.process})"
+        self._close_stage(live, None)
+        if status == "success":
+            return "success"
+        return info.reason or "fail"
+
+    def _close_stage(self, live: dict[str, _Live], why: str | None) -> None:
+        cur = live.pop("stage", None)
+        if cur is not None:
+            self.steps.append(Step(cur.name, why or "end", cur.t_start_s, self.cell.world.time_s))
+
+    def _record(
+        self, reading: Any, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
+    ) -> None:
+        p = reading.p_TTool_T
+        F = reading.F_Tool_T
+        rec = TickRecord(
+            t_s=self.cell.world.time_s,
+            p_TTool_T=(float(p[0]), float(p[1]), float(p[2])),
+            F_Tool_T=tuple(float(x) for x in F[:6]),  # type: ignore[arg-type]
+            qualitative=dict(reading.qualitative),
+            commands={d: dict(c) for d, c in robot_cmds.items()},
+            process=info.phase,
+            states=dict(info.states),
+        )
+        if self.trace_on:
+            self.records.append(rec)
+        if self.observer is not None:
+            self.observer(self.cell.world, rec)
+
+
+#: Scenario parameters that the knowledge base also knows (part dimensions).
+KB_SCENARIO_KEYS = ("clearance_mm", "peg_diameter_mm", "chamfer_mm", "hole_depth_mm", "pos_error_mm")
+
+
+def run_task(
+    session: Session,
+    task: str,
+    scenario: "Scenario",
+    *,
+    variant: str = "new",
+    config: SchedulerConfig | None = None,
+    trace: bool = True,
+    observer: Observer | None = None,
+    gui: bool = False,
+) -> RunResult:
+    """Build a cell for ``scenario``, run ``task`` in it, close the cell.
+
+    The scenario's part dimensions are given to the knowledge base first, so
+    the ranges the automata use and the parts the simulator builds come from
+    the same numbers.
+
+    Raises:
+        UnknownSkillError, ParameterError: Bad task or parameter (nothing moved).
+    """
+    from crs_sim.cell import Cell
+
+    for key in KB_SCENARIO_KEYS:
+        value = getattr(scenario, key)
+        session.kb_set_param(key, list(value) if isinstance(value, tuple) else value)
+    cell = Cell(scenario, gui=gui)
+    try:
+        return Scheduler(
+            session, cell, variant=variant, config=config, trace=trace, observer=observer
+        ).run(task)
+    finally:
+        cell.close()
