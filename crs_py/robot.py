@@ -218,7 +218,7 @@ class Robot:
         *,
         force_limit_n: float = 40.0,
         stop_fraction: float = 0.85,
-        admittance_m_s_n: float = 1.5e-3,
+        admittance_m_s_n: float = 5e-4,
         compliance_m_s_n: float = 1.0e-3,
         compliance_deadband_n: float = 1.0,
         min_speed_m_s: float = 0.5e-3,

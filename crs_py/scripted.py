@@ -30,7 +30,10 @@ class ScriptedGains:
     """Set points of the baseline controller (SI).
 
     Attributes:
-        approach_speed_m_s: Speed toward the surface in free space.
+        approach_speed_m_s: Speed toward the surface near it (and of force servoing).
+        free_speed_m_s: Speed toward the surface while farther than ``free_margin_m``
+            above where it could be (nominal surface plus the z error bound).
+        free_margin_m: See ``free_speed_m_s``.
         contact_n: Force along d2 that counts as touching.
         press_range_n: Force range held along d2 while touching and sliding.
         slide_speed_m_s: Speed along -d1 while sliding toward the hole.
@@ -41,14 +44,16 @@ class ScriptedGains:
         settle_ticks: Ticks the force must stay in range to count as settled.
     """
 
-    approach_speed_m_s: float = 0.01
+    approach_speed_m_s: float = 0.005
+    free_speed_m_s: float = 0.02
+    free_margin_m: float = 2e-3
     contact_n: float = 1.5
     press_range_n: tuple[float, float] = (4.0, 6.0)
-    slide_speed_m_s: float = 0.006
+    slide_speed_m_s: float = 0.008
     drop_m: float = 0.3e-3
     wall_n: float = 6.0
     insert_range_n: tuple[float, float] = (8.0, 12.0)
-    insert_speed_m_s: float = 0.01
+    insert_speed_m_s: float = 0.02
     settle_ticks: int = 15
 
 
@@ -108,12 +113,17 @@ def _position(output: str, speed: float) -> dict[str, Any]:
     return {"mode": "position", "output": output, "speed": speed}
 
 
-def _touch(run: _Run, g: ScriptedGains) -> float:
-    """Approach in position mode until contact, then servo the press force; returns z_touch."""
+def _touch(run: _Run, g: ScriptedGains, z_slow: float) -> float:
+    """Approach in position mode until contact, then servo the press force; returns z_touch.
+
+    Above ``z_slow`` (in T) the approach runs at the free-space speed.
+    """
     hold = _position("hold", 0.0)
     run.cell.sensor.set_ranges({"d2/force": g.press_range_n})
+    r = run.cell.sensor.read()
     while True:
-        r = run.tick({"d1": hold, "d3": hold, "d2": _position("down", g.approach_speed_m_s)})
+        speed = g.free_speed_m_s if r.p_TTool_T[2] > z_slow else g.approach_speed_m_s
+        r = run.tick({"d1": hold, "d3": hold, "d2": _position("down", speed)})
         if r.valid and r.F_Tool_T[2] > g.contact_n:
             break
     settled = 0
@@ -186,7 +196,7 @@ def run_scripted(
     try:
         try:
             run.begin("touch")
-            z_touch = _touch(run, gains)
+            z_touch = _touch(run, gains, abs(scenario.pos_error_mm[2]) * 1e-3 + gains.free_margin_m)
             run.end("ok")
             run.begin("fit")
             x_stop = -(0.5 * spec.hole_side_m + spec.chamfer_m + 0.5 * spec.shaft_side_m + 2e-3

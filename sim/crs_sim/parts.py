@@ -23,6 +23,10 @@ from crs_py.scenario import Scenario
 
 #: Depth below the top surface at which the chamfer starts, m (see block_boxes).
 CHAMFER_DROP_M = 0.1e-3
+#: Overhang of the chamfer's lower end into the hole, m (at most a quarter of the clearance).
+CHAMFER_LIP_M = 0.03e-3
+#: Height of the groove between the chamfer's lip and the collars below it, m.
+CHAMFER_NOTCH_M = 0.2e-3
 #: Density of the steel shaft, kg/m^3.
 STEEL_DENSITY_KG_M3 = 7850.0
 
@@ -150,21 +154,29 @@ def block_boxes(spec: PartSpecs) -> list[Box]:
     boxes.append(Box((hc, wy, 0.5 * d), (0.0, hc + wy, -0.5 * d)))
     boxes.append(Box((hc, wy, 0.5 * d), (0.0, -hc - wy, -0.5 * d)))
     if c > 0.0:
-        # Chamfer and collars sit CHAMFER_DROP_M below the top surface: the
-        # chamfer boxes' end faces meet the outer walls there, so a shaft that
-        # sinks a little into the compliant top surface never meets them.
+        # Two box-primitive artefacts are avoided here (a shaft sinks a few
+        # hundredths of a millimetre into the compliant surfaces):
+        # * the chamfer starts e = CHAMFER_DROP_M below the top surface, so the
+        #   slope boxes' upper end faces (inside the outer walls) stay hidden;
+        # * the slope ends in a lip eps inside the hole and the collars' tops
+        #   lie CHAMFER_NOTCH_M below the lip, so no horizontal face hides under
+        #   the slope (a shaft edge sinking into the slope would rest on it);
+        #   this leaves a small triangular groove under the lip.
         e = CHAMFER_DROP_M
-        collar = 0.5 * (d - c - e)
-        zc = -c - e - collar
+        eps = min(CHAMFER_LIP_M, 0.25 * spec.clearance_m)
+        top = -c - e - eps - CHAMFER_NOTCH_M  # collar top
+        collar = 0.5 * (d + top)
+        zc = top - collar
         boxes.append(Box((0.5 * c, hc, collar), (h + 0.5 * c, 0.0, zc)))
         boxes.append(Box((0.5 * c, hc, collar), (-h - 0.5 * c, 0.0, zc)))
         boxes.append(Box((h, 0.5 * c, collar), (0.0, h + 0.5 * c, zc)))
         boxes.append(Box((h, 0.5 * c, collar), (0.0, -h - 0.5 * c, zc)))
-        # Chamfer slopes: the face through (h, -c - e) and (h + c, -e) in the x-z
-        # plane; the box (thickness t = c) lies on the material side of that face.
+        # Slopes: the face from (h - eps, -c - e - eps) to (h + c, -e) in the
+        # x-z plane; the box (thickness t = c) lies on the material side.
         t = c
-        half_len = 0.5 * c * math.sqrt(2.0)
-        mid = h + 0.5 * c  # slope midpoint is (mid, -c/2 - e)
+        span = c + eps
+        half_len = 0.5 * span * math.sqrt(2.0)
+        mx, mz = h + c - 0.5 * span, -e - 0.5 * span  # face midpoint
         off = 0.5 * t / math.sqrt(2.0)  # centre offset along the inward normal (1, -1)/sqrt2
         for sign in (1.0, -1.0):
             # R_y(-45 deg) turns the box x-axis to (1, 0, 1)/sqrt2, the +x slope;
@@ -172,7 +184,7 @@ def block_boxes(spec: PartSpecs) -> list[Box]:
             boxes.append(
                 Box(
                     (half_len, hc, 0.5 * t),
-                    (sign * (mid + off), 0.0, -0.5 * c - e - off),
+                    (sign * (mx + off), 0.0, mz - off),
                     pitch_rad=-sign * math.pi / 4.0,
                     axis="y",
                 )
@@ -180,7 +192,7 @@ def block_boxes(spec: PartSpecs) -> list[Box]:
             boxes.append(
                 Box(
                     (hc, half_len, 0.5 * t),
-                    (0.0, sign * (mid + off), -0.5 * c - e - off),
+                    (0.0, sign * (mx + off), mz - off),
                     pitch_rad=sign * math.pi / 4.0,
                     axis="x",
                 )

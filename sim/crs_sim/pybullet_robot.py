@@ -36,6 +36,9 @@ from crs_sim.world import ARM_JOINTS, ARM_URDF, FLANGE_LINK, World
 
 Mat = NDArray[np.float64]
 
+#: PyBullet position gain of the joint motors (1.0: the arm lags its target by
+#: under one control period; the default 0.1 lags ~3 periods and overshoots on impact).
+MOTOR_POSITION_GAIN = 1.0
 #: Magnitude of a force spike, N.
 SPIKE_N = 15.0
 #: IK acceptance: position (m) and orientation (rad) error of the checked solution.
@@ -267,7 +270,8 @@ class PyBulletRobot(RobotLibrary):
         self._q_cmd = q
         p.setJointMotorControlArray(
             self.world.arm, list(ARM_JOINTS), p.POSITION_CONTROL, targetPositions=q,
-            forces=self._efforts, physicsClientId=self.world.client,
+            forces=self._efforts, positionGains=[MOTOR_POSITION_GAIN] * 6,
+            physicsClientId=self.world.client,
         )
 
     def advance(self) -> None:

@@ -11,12 +11,19 @@ real pose, the contact wrench) is the world's alone and judges success.
 
 Frames: W world (z up), B arm base, T task frame (nominal), T_true the real
 hole frame, Tool the shaft-bottom centre, F the arm's flange (link6). SI units.
+
+The shaft is a link of the arm's multibody, fixed to the flange (a rigid
+wrist: a constraint-attached body tilts a few milliradians under contact
+torques, enough to lose a 0.1 mm clearance).
 """
 
 from __future__ import annotations
 
 import math
+import os
+import tempfile
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -42,12 +49,43 @@ X_WB_DEFAULT: Mat = make_pose((0.42, 0.0, 0.0), rpy_to_matrix(0.0, 0.0, math.pi)
 #: Hole mouth centre (T origin) in W, for every fixture orientation.
 P_WT_ORIGIN: tuple[float, float, float] = (0.0, 0.0, 0.16)
 #: Contact stiffness (N/m) and damping (N s/m) of shaft and block.
-CONTACT_STIFFNESS_N_M = 3.0e5
-CONTACT_DAMPING_N_S_M = 600.0
+CONTACT_STIFFNESS_N_M = 1.0e5
+CONTACT_DAMPING_N_S_M = 100.0
 #: Joint indices of the six revolute joints of xarm6_robot.urdf, and its flange link.
 ARM_JOINTS: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
 FLANGE_LINK = 6
+#: The shaft is one more link of the arm, fixed to the flange.
+SHAFT_LINK = 7
 ARM_URDF = "xarm/xarm6_robot.urdf"
+
+
+def arm_with_shaft_urdf(spec: PartSpecs) -> str:
+    """The xArm6 URDF text with the shaft added as a link fixed to the flange.
+
+    The shaft link's frame is the flange frame; the shaft (a box) extends
+    from the flange face along the flange's +z. Mesh paths are made absolute
+    so the text can be loaded from any directory.
+    """
+    root = Path(pybullet_data.getDataPath()) / "xarm"
+    text = (root / "xarm6_robot.urdf").read_text()
+    text = text.replace("package://xarm_description/", f"{root / 'xarm_description'}/")
+    s, L, m = spec.shaft_side_m, spec.shaft_length_m, spec.shaft_mass_kg
+    ixx = m * (s * s + L * L) / 12.0
+    izz = m * (2.0 * s * s) / 12.0
+    box = f'<origin rpy="0 0 0" xyz="0 0 {0.5 * L:.9f}"/><geometry><box size="{s:.9f} {s:.9f} {L:.9f}"/></geometry>'
+    shaft = f"""
+  <link name="shaft">
+    <visual>{box}<material name="Shaft"><color rgba="0.8 0.5 0.2 1"/></material></visual>
+    <collision>{box}</collision>
+    <inertial><origin rpy="0 0 0" xyz="0 0 {0.5 * L:.9f}"/><mass value="{m:.9f}"/>
+      <inertia ixx="{ixx:.6e}" ixy="0" ixz="0" iyy="{ixx:.6e}" iyz="0" izz="{izz:.6e}"/></inertial>
+  </link>
+  <joint name="shaft_joint" type="fixed">
+    <parent link="link6"/><child link="shaft"/><origin rpy="0 0 0" xyz="0 0 0"/>
+  </joint>
+"""
+    end = text.rindex("</robot>")
+    return text[:end] + shaft + text[end:]
 
 
 @dataclass(frozen=True)
@@ -132,10 +170,10 @@ class World:
 
         self.block = self._make_block()
         self.arm = self._load_arm(cid)
-        self.shaft = self._make_shaft()
+        self.shaft = self.arm
+        self.shaft_link = SHAFT_LINK
         self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
         self.start_p_TTool_T = start_p_TTool_T or approach_point_T(self.spec, scenario)
-        self.constraint = -1
         self.q_start = self._initial_joints()
 
     # ----------------------------------------------------------------- building
@@ -174,28 +212,25 @@ class World:
 
     def _load_arm(self, cid: int) -> int:
         pos, orn = pose_to_pq(self.X_WB)
-        arm = p.loadURDF(ARM_URDF, pos, orn, useFixedBase=True, physicsClientId=cid)
-        return int(arm)
-
-    def _make_shaft(self) -> int:
-        cid = self.client
-        s, L = self.spec.shaft_side_m, self.spec.shaft_length_m
-        half = [0.5 * s, 0.5 * s, 0.5 * L]
-        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=cid)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.8, 0.5, 0.2, 1.0], physicsClientId=cid)
-        body = p.createMultiBody(self.spec.shaft_mass_kg, col, vis, [0.0, 0.0, 1.0], physicsClientId=cid)
+        fd, path = tempfile.mkstemp(suffix=".urdf", prefix="crs_xarm6_")
+        try:
+            with os.fdopen(fd, "w") as f:
+                f.write(arm_with_shaft_urdf(self.spec))
+            arm = p.loadURDF(path, pos, orn, useFixedBase=True, physicsClientId=cid)
+        finally:
+            os.unlink(path)
+        if p.getNumJoints(arm, physicsClientId=cid) != SHAFT_LINK + 1:
+            raise SimError("the arm URDF did not load with its shaft link")
         # Bullet multiplies the two bodies' friction coefficients: the shaft's is 1,
         # so the pair's coefficient is the block's, the scenario's ``friction``.
         p.changeDynamics(
-            body, -1, lateralFriction=1.0, contactStiffness=CONTACT_STIFFNESS_N_M,
-            contactDamping=CONTACT_DAMPING_N_S_M, linearDamping=0.0, angularDamping=0.0, physicsClientId=cid,
+            arm, SHAFT_LINK, lateralFriction=1.0, contactStiffness=CONTACT_STIFFNESS_N_M,
+            contactDamping=CONTACT_DAMPING_N_S_M, physicsClientId=cid,
         )
-        for link in range(-1, p.getNumJoints(self.arm, physicsClientId=cid)):
-            p.setCollisionFilterPair(self.arm, body, link, -1, 0, physicsClientId=cid)
-        return int(body)
+        return int(arm)
 
     def _initial_joints(self) -> list[float]:
-        """Place arm and shaft at the start pose and attach the shaft (fixed constraint)."""
+        """Place the arm (with its shaft) at the start pose; start the joint motors there."""
         from crs_sim.pybullet_robot import ArmKinematics
 
         kin = ArmKinematics(self.X_WB)
@@ -207,23 +242,9 @@ class World:
         cid = self.client
         for j, qj in zip(ARM_JOINTS, q):
             p.resetJointState(self.arm, j, qj, 0.0, physicsClientId=cid)
-        X_WF = self.flange_pose_W()
-        X_WShaft = X_WF @ self.X_FlangeTool @ translation((0.0, 0.0, 0.5 * self.spec.shaft_length_m))
-        pos, orn = pose_to_pq(X_WShaft)
-        p.resetBasePositionAndOrientation(self.shaft, pos, orn, physicsClientId=cid)
-        # Constraint frames are relative to the flange link's inertial frame.
-        ls = p.getLinkState(self.arm, FLANGE_LINK, physicsClientId=cid)
-        X_FI = pose_from_pq(ls[2], ls[3])
-        X_IJ = inverse(X_FI) @ make_pose((0.0, 0.0, 0.0), rpy_to_matrix(math.pi, 0.0, 0.0))
-        jp, jo = pose_to_pq(X_IJ)
-        self.constraint = p.createConstraint(
-            self.arm, FLANGE_LINK, self.shaft, -1, p.JOINT_FIXED, [0.0, 0.0, 0.0], jp,
-            [0.0, 0.0, 0.5 * self.spec.shaft_length_m], parentFrameOrientation=jo, physicsClientId=cid,
-        )
-        p.changeConstraint(self.constraint, maxForce=2000.0, erp=0.8, physicsClientId=cid)
         p.setJointMotorControlArray(
             self.arm, list(ARM_JOINTS), p.POSITION_CONTROL, targetPositions=list(q),
-            forces=self.joint_efforts(), physicsClientId=cid,
+            forces=self.joint_efforts(), positionGains=[1.0] * 6, physicsClientId=cid,
         )
         return list(q)
 
@@ -249,7 +270,7 @@ class World:
     def contact_wrench_W(self) -> ContactSample:
         """The sum of all contact forces on the shaft, about the world origin, W's axes."""
         fx = fy = fz = tx = ty = tz = 0.0
-        for cp in p.getContactPoints(bodyA=self.shaft, physicsClientId=self.client):
+        for cp in p.getContactPoints(bodyA=self.arm, linkIndexA=SHAFT_LINK, physicsClientId=self.client):
             # Normal along contactNormalOnB (B toward A = onto the shaft); PyBullet
             # reports the friction forces with the sign of their action on B.
             n, fn = cp[7], cp[9]
@@ -275,8 +296,8 @@ class World:
 
     def shaft_tool_pose_W(self) -> Mat:
         """Ground truth: the real pose of the shaft-bottom centre, ``X_WTool``."""
-        pos, orn = p.getBasePositionAndOrientation(self.shaft, physicsClientId=self.client)
-        return pose_from_pq(pos, orn) @ translation((0.0, 0.0, -0.5 * self.spec.shaft_length_m))
+        ls = p.getLinkState(self.arm, SHAFT_LINK, computeForwardKinematics=True, physicsClientId=self.client)
+        return pose_from_pq(ls[4], ls[5]) @ self.X_FlangeTool
 
     def tool_in_true_T(self) -> Mat:
         """Ground truth: the shaft-bottom pose in the real hole frame."""
