@@ -83,6 +83,39 @@ def _limit_for(config: SchedulerConfig, name: str) -> float:
     return config.time_limits_s.get(functor, config.default_time_limit_s)
 
 
+#: Events whose last argument is the Final state of the stage that ended.
+_FINAL_EVENTS = ("switch", "stage_end", "adjust", "adjusted", "fail")
+
+
+def _split_args(text: str) -> list[str]:
+    """Top-level arguments of a compound term's text: ``f(a,g(b,c),[d])`` -> a, g(b,c), [d]."""
+    open_at = text.find("(")
+    if open_at < 0 or not text.endswith(")"):
+        return []
+    args: list[str] = []
+    depth = 0
+    start = open_at + 1
+    for i in range(open_at + 1, len(text) - 1):
+        ch = text[i]
+        if ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            args.append(text[start:i])
+            start = i + 1
+    args.append(text[start:-1])
+    return args
+
+
+def _final_of_event(event: str) -> str | None:
+    """The Final state an executor event carries, e.g. ``[d2-[l,s]]``, or None."""
+    if event.split("(", 1)[0] not in _FINAL_EVENTS:
+        return None
+    args = _split_args(event)
+    return args[-1] if args else None
+
+
 class ProcessTimeout(CrsError):
     """A process ran past its time limit."""
 
@@ -209,15 +242,20 @@ class Scheduler:
     def _process_changes(self, info: TickInfo, t_s: float, live: dict[str, _Live]) -> None:
         """Mirror skill and stage lifecycle from the executor's view of this tick.
 
-        A stage whose phase is replaced has ended; the states at that tick are
-        its Final (the Out message handed to the next serial process).
+        A stage whose phase is replaced has ended. Its Final (the Out message
+        handed to the next serial process) is the state carried by this
+        tick's ``switch``/``stage_end``/``adjust``/``adjusted``/``fail`` event.
         """
+        final = ""
         for ev in info.events:
             self.events.append((t_s, ev))
+            carried = _final_of_event(ev)
+            if carried is not None:
+                final = carried
         skill = info.skill
         phase = info.phase if info.phase != "none" else ""
-        states = info.states
-        final = ",".join(f"{d}:{s}" for d, s in sorted(states.items()))
+        if not final:
+            final = ",".join(f"{d}-{s}" for d, s in sorted(info.states.items()))
         for kind, name in (("skill", skill), ("stage", phase)):
             cur = live.get(kind)
             if cur is not None and cur.name != name:

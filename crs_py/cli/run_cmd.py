@@ -2,8 +2,14 @@
 
 Usage::
 
-    crs run peg_in_hole [--controller scripted] [--set key=value ...]
-        [--scenario FILE] [--seed N] [--time-limit S] [--json] [--out DIR] [--gui]
+    crs run TASK [FILES...] [--controller crs|scripted] [--fsa new|legacy]
+        [--set key=value ...] [--scenario FILE] [--seed N] [--time-limit S]
+        [--json] [--out DIR] [--gui]
+
+The default controller ``crs`` reduces TASK against the skill base (plus the
+user's FILES) and runs it with the CRS scheduler; it prints the reduction
+tree, a timeline of control skills with their Final states and times, and the
+result. ``scripted`` is the hand-written baseline (``peg_in_hole`` only).
 
 The scenario is built from the defaults (:class:`crs_py.scenario.Scenario`),
 then the ``--scenario`` file, then each ``--set`` in order, then ``--seed``.
@@ -23,12 +29,10 @@ import sys
 from pathlib import Path
 from typing import Any, Callable, Protocol
 
+from crs_py.cli._intermixed import make_intermixed
 from crs_py.errors import InputError
 from crs_py.scenario import Scenario
 from crs_py.trace import RunResult, TickRecord
-
-#: Tasks ``crs run`` knows.
-TASKS: tuple[str, ...] = ("peg_in_hole",)
 
 #: Observer called every control tick as ``observer(world, tick_record)``.
 Observer = Callable[[Any, TickRecord], None]
@@ -37,24 +41,50 @@ Observer = Callable[[Any, TickRecord], None]
 class Controller(Protocol):
     """How ``crs run`` starts a controller on a scenario."""
 
-    def __call__(self, scenario: Scenario, *, trace: bool, observer: Observer | None,
-                 gui: bool, time_limit_s: float) -> RunResult: ...
+    def __call__(self, args: argparse.Namespace, scenario: Scenario, *, trace: bool,
+                 observer: Observer | None) -> RunResult: ...
 
 
-def _scripted(scenario: Scenario, *, trace: bool, observer: Observer | None,
-              gui: bool, time_limit_s: float) -> RunResult:
+def _scripted(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
+              observer: Observer | None) -> RunResult:
     """The baseline scripted controller (no skill base)."""
     from crs_py.scripted import run_scripted
 
-    return run_scripted(scenario, trace=trace, observer=observer, gui=gui,
-                        time_limit_s=time_limit_s)
+    if args.task not in SCRIPTED_TASKS:
+        raise InputError(f"the scripted controller knows only {', '.join(SCRIPTED_TASKS)}, "
+                         f"not {args.task!r} (use --controller crs)")
+    if args.files:
+        raise InputError("skill files need --controller crs (the scripted controller has no skill base)")
+    return run_scripted(scenario, trace=trace, observer=observer, gui=args.gui,
+                        time_limit_s=args.time_limit_s)
 
 
-#: Controller name -> runner. Add the Prolog-driven ``crs`` controller here.
-CONTROLLERS: dict[str, Controller] = {"scripted": _scripted}
+def _crs(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
+         observer: Observer | None) -> RunResult:
+    """The CRS controller: the task reduced against the skill base, run by the scheduler."""
+    from crs_py.cli.reduce_cmd import format_tree
+    from crs_py.scheduler import SchedulerConfig, run_task
+    from crs_py.session import Session
+
+    config = SchedulerConfig(task_time_limit_s=args.time_limit_s)
+    with Session(args.files) as session:
+        tree = session.reduce(args.task)  # bad task: exit 2 before anything moves
+        if not args.json:
+            print("reduction tree:")
+            print(format_tree(tree, base=os.getcwd()))
+            sys.stdout.flush()
+        return run_task(session, args.task, scenario, variant=args.fsa, config=config,
+                        trace=trace, observer=observer, gui=args.gui)
+
+
+#: Tasks the scripted baseline controller can do.
+SCRIPTED_TASKS: tuple[str, ...] = ("peg_in_hole",)
+
+#: Controller name -> runner.
+CONTROLLERS: dict[str, Controller] = {"crs": _crs, "scripted": _scripted}
 
 #: The controller used when ``--controller`` is not given.
-DEFAULT_CONTROLLER = "scripted"
+DEFAULT_CONTROLLER = "crs"
 
 #: Most frames in ``run.gif``, and its picture size (width, height), pixels.
 GIF_MAX_FRAMES = 80
@@ -69,9 +99,14 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
         "run", help="run an assembly task on the simulated arm",
         description="Run an assembly task on the simulated arm. Exit status: "
                     "0 success, 1 the task ran and failed, 2 bad input.")
-    parser.add_argument("task", help=f"task to run ({', '.join(TASKS)})")
+    make_intermixed(parser)
+    parser.add_argument("task", help="task to run, e.g. peg_in_hole or touch(d2)")
+    parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
+                        help="skill files to consult first (crs controller)")
     parser.add_argument("--controller", choices=sorted(CONTROLLERS), default=DEFAULT_CONTROLLER,
                         help=f"controller that drives the arm (default {DEFAULT_CONTROLLER})")
+    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
+                        help="automaton variant of the crs controller (default new)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="set a scenario parameter (tuples as a,b,c); repeatable; "
@@ -79,8 +114,8 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--scenario", metavar="FILE",
                         help="scenario file (TOML, or JSON by extension .json)")
     parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
-    parser.add_argument("--time-limit", dest="time_limit_s", type=float, default=20.0,
-                        metavar="S", help="simulated time limit, s (default 20)")
+    parser.add_argument("--time-limit", dest="time_limit_s", type=float, default=30.0,
+                        metavar="S", help="simulated time limit of the whole task, s (default 30)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--out", metavar="DIR",
                         help="write trace.jsonl, plot.png, final.png, run.gif there")
@@ -105,8 +140,6 @@ def build_scenario(args: argparse.Namespace) -> Scenario:
 
 def run(args: argparse.Namespace) -> int:
     """Run the task of ``args``; returns the exit status (0 ok, 1 failed)."""
-    if args.task not in TASKS:
-        raise InputError(f"unknown task {args.task!r} (known: {', '.join(TASKS)})")
     if not (math.isfinite(args.time_limit_s) and args.time_limit_s > 0.0):
         raise InputError(f"--time-limit must be a positive number of seconds, "
                          f"got {args.time_limit_s!r}")
@@ -128,10 +161,10 @@ def run(args: argparse.Namespace) -> int:
         recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
         observer = _FinalFrameObserver(recorder, scenario)
 
-    result = controller(scenario, trace=out_dir is not None, observer=observer,
-                        gui=args.gui, time_limit_s=args.time_limit_s)
+    result = controller(args, scenario, trace=out_dir is not None, observer=observer)
 
-    report = {"task": args.task, "controller": args.controller, **result.summary(),
+    report = {"task": args.task, "controller": args.controller,
+              "fsa": args.fsa if args.controller == "crs" else None, **result.summary(),
               "scenario": scenario.to_dict()}
     if out_dir is not None and isinstance(observer, _FinalFrameObserver):
         _write_artefacts(out_dir, scenario, result, report, observer)
