@@ -19,9 +19,12 @@ Semantics (the contract with the automata; ``up`` raises the measured quantity):
 * a direction nobody commands is compliant to zero force (a small
   admittance), and the tool orientation is held at its nominal orientation in T.
 
-Safety: when the measured contact force exceeds ``stop_fraction *
-force_limit_n`` on two consecutive valid readings (one spike does not trip it),
-or a commanded pose leaves the workspace box, the robot backs off (force) or
+Safety: in contact, motion into the obstacle is capped at
+``contact_speed_m_s`` (so the force climbs by at most a few newtons per tick).
+When the measured contact force exceeds ``stop_fraction * force_limit_n`` on a
+valid reading that climbed there (the previous one was above half of it), or
+on two consecutive valid readings (so one spike does not trip it), or a
+commanded pose leaves the workspace box, the robot backs off (force) or
 holds (workspace) and raises :class:`~crs_py.errors.SafetyStop`; the stop is
 latched until :meth:`Robot.clear_stop`. An unreachable pose raises
 :class:`~crs_py.errors.UnreachablePoseError` from the library.
@@ -208,6 +211,10 @@ class Robot:
         compliance_deadband_n: Forces below this do not move an uncommanded
             direction (sensor noise and static friction would make it creep).
         min_speed_m_s: Smallest force-mode ``up``/``down`` speed, m/s.
+        contact_speed_m_s: Largest speed into an obstacle once in contact, m/s.
+        max_speed_m_s: Largest commanded speed of any direction, m/s (an
+            impact from free space at this speed stays under the force limit).
+        contact_force_n: Force magnitude above which the tool is in contact, N.
         workspace_T: Per axis of T, ``(min, max)`` of the commanded tool position, m.
     """
 
@@ -217,11 +224,14 @@ class Robot:
         frames: TaskFrames,
         *,
         force_limit_n: float = 40.0,
-        stop_fraction: float = 0.85,
+        stop_fraction: float = 0.8,
         admittance_m_s_n: float = 5e-4,
         compliance_m_s_n: float = 1.0e-3,
         compliance_deadband_n: float = 1.0,
         min_speed_m_s: float = 0.5e-3,
+        contact_speed_m_s: float = 2.5e-3,
+        max_speed_m_s: float = 0.02,
+        contact_force_n: float = 1.0,
         workspace_T: tuple[tuple[float, float], ...] = ((-0.08, 0.08), (-0.08, 0.08), (-0.07, 0.15)),
     ) -> None:
         if not force_limit_n > 0.0:
@@ -236,21 +246,43 @@ class Robot:
         self.compliance = float(compliance_m_s_n)
         self.deadband = float(compliance_deadband_n)
         self.min_speed = float(min_speed_m_s)
+        self.contact_force_n = float(contact_force_n)
+        self.max_speed = float(max_speed_m_s)
         self.workspace_T = np.array(workspace_T, dtype=float)
         X_TTool = frames.tool_in_T(library.read_tool_pose())
         self._R_TTool = X_TTool[:3, :3].copy()
         self.p_cmd_T = X_TTool[:3, 3].copy()
         self._over = 0
+        self._last_magnitude = 0.0
+        self.contact_speed = float(contact_speed_m_s)
         self.stopped: str = ""
 
     def clear_stop(self) -> None:
         """Release a latched safety stop."""
         self.stopped = ""
         self._over = 0
+        self._last_magnitude = 0.0
 
     def set_orientation(self, R_TTool: Mat) -> None:
         """Set the tool orientation the robot holds, as a rotation in T."""
         self._R_TTool = np.array(R_TTool, dtype=float)[:3, :3]
+
+    def cap_push(self, v_T: Mat, F_T: Mat) -> Mat:
+        """Limit the speed into a touched obstacle to ``contact_speed``.
+
+        In contact (|F| above ``contact_force_n``), the component of the
+        velocity against the contact force (into the obstacle) is clipped, so
+        the force climbs at most ``k * contact_speed * dt`` per tick and the
+        stop trips before the limit.
+        """
+        magnitude = float(np.linalg.norm(F_T))
+        if magnitude <= self.contact_force_n:
+            return v_T
+        n = F_T / magnitude  # points away from the obstacle
+        into = -float(v_T @ n)
+        if into <= self.contact_speed:
+            return v_T
+        return v_T + (into - self.contact_speed) * n
 
     def comply(self, force_n: float) -> float:
         """The speed along +D of an uncommanded direction under force ``force_n``, m/s."""
@@ -304,6 +336,11 @@ class Robot:
             if direction not in AXIS:
                 raise ParameterError("direction", f"must be d1|d2|d3, got {direction!r}")
             parsed[direction] = AxisCommand.parse(direction, value)
+            if parsed[direction].speed > self.max_speed:
+                raise ParameterError(
+                    direction,
+                    f"speed {parsed[direction].speed} m/s exceeds the robot's {self.max_speed} m/s",
+                )
             if parsed[direction].mode == "force":
                 rng = parsed[direction].range
                 assert rng is not None
@@ -318,8 +355,12 @@ class Robot:
         dt = self.library.dt_s
         if reading.valid:
             magnitude = float(np.linalg.norm(F))
-            self._over = self._over + 1 if magnitude > self.stop_force_n else 0
-            if self._over >= 2:
+            over = magnitude > self.stop_force_n
+            # A lone spike jumps from a low force; a real overload climbs to it.
+            climbing = self._last_magnitude > 0.5 * self.stop_force_n
+            self._over = self._over + 1 if over else 0
+            self._last_magnitude = magnitude
+            if over and (climbing or self._over >= 2):
                 back = F / magnitude * 0.5e-3
                 self.p_cmd_T = self.p_cmd_T + back
                 self._move()
@@ -338,6 +379,8 @@ class Robot:
                 v[i] = 0.0  # no force reading this tick: hold
             else:
                 v[i] = self.axis_speed(cmd, float(F[i]))
+        if reading.valid:
+            v = self.cap_push(v, F)
         p_new = self.p_cmd_T + v * dt
         lo, hi = self.workspace_T[:, 0], self.workspace_T[:, 1]
         if np.any(p_new < lo) or np.any(p_new > hi):

@@ -162,6 +162,7 @@ class PyBulletRobot(RobotLibrary):
         self._dt = world.steps_per_tick * world.dt_s
         self._kin = ArmKinematics(world.X_WB)
         self._q_cmd = list(world.q_start)
+        self._q_prev = list(world.q_start)
         self._max_step = max_joint_step_rad
         self._efforts = world.joint_efforts()
         self._X_ToolS = translation((0.0, 0.0, world.spec.shaft_length_m))
@@ -268,22 +269,32 @@ class PyBulletRobot(RobotLibrary):
                 " the pose is past a singularity or a branch change"
             )
         self._q_cmd = q
-        p.setJointMotorControlArray(
-            self.world.arm, list(ARM_JOINTS), p.POSITION_CONTROL, targetPositions=q,
-            forces=self._efforts, positionGains=[MOTOR_POSITION_GAIN] * 6,
-            physicsClientId=self.world.client,
-        )
 
     def advance(self) -> None:
-        """Step the physics for one control period and draw the next tick's noise."""
+        """Step the physics for one control period and draw the next tick's noise.
+
+        The joint targets move linearly from the last period's command to this
+        one over the period's physics steps (the servo's interpolation), so
+        the arm does not jolt once per control tick.
+        """
         self._f_sum[:] = 0.0
         self._tau_sum[:] = 0.0
         self._n = 0
-        for _ in range(self.world.steps_per_tick):
+        n = self.world.steps_per_tick
+        q0, q1 = self._q_prev, self._q_cmd
+        for i in range(1, n + 1):
+            a = i / n
+            p.setJointMotorControlArray(
+                self.world.arm, list(ARM_JOINTS), p.POSITION_CONTROL,
+                targetPositions=[x + a * (y - x) for x, y in zip(q0, q1)],
+                forces=self._efforts, positionGains=[MOTOR_POSITION_GAIN] * 6,
+                physicsClientId=self.world.client,
+            )
             self.world.step()
             self._f_sum += self.world.last_contact.f_W
             self._tau_sum += self.world.last_contact.tau_W
             self._n += 1
+        self._q_prev = list(q1)
         self._draw()
 
     def close(self) -> None:
