@@ -32,7 +32,7 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any
 
-from crs_py.errors import CrsError, SafetyStop, SensorFault, UnreachablePoseError
+from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.session import Session
 from crs_py.trace import RunResult, Step, TickRecord
@@ -173,9 +173,11 @@ class Scheduler:
         """Run ``task`` to its end; never raises for a failure of the task itself.
 
         Returns:
-            The result, judged from the world's ground truth
-            (:meth:`crs_sim.world.World.inserted`) for success, with the
-            Prolog executor's verdict in ``reason`` when it failed.
+            The result. A task that ran an ``insert`` skill is judged from the
+            world's ground truth (:meth:`crs_sim.world.World.inserted`), any
+            other by the executor's verdict; ``reason`` is ``"inserted"``,
+            ``"success"``, or why it failed (the executor's reason term,
+            ``timeout(Process)``, ``force_limit``, ``sensor_fault``...).
 
         Raises:
             UnknownSkillError, ParameterError: The task is not in the skill base
@@ -187,13 +189,16 @@ class Scheduler:
         finally:
             handle.close()
         world = self.cell.world
+        # Ground truth, never belief: a task that ran an insert skill succeeds
+        # only if the shaft is really at the bottom of the hole.
+        inserts = any(ev.startswith("skill_start(insert(") for _, ev in self.events)
         inserted = bool(world.inserted())
-        if reason == "success" and not inserted and task == "peg_in_hole":
+        success = reason == "success" and (inserted or not inserts)
+        if reason == "success" and not success:
             reason = "believed_success_not_inserted"
-        success = reason == "success" and (inserted or task != "peg_in_hole")
         return RunResult(
             success=success,
-            reason="inserted" if success and task == "peg_in_hole" else reason,
+            reason="inserted" if success and inserts else reason,
             sim_time_s=world.time_s,
             peak_force_n=self.peak_force_n,
             insertion_depth_mm=world.insertion_depth_m() * 1e3,
@@ -334,6 +339,13 @@ class Scheduler:
             self._close_stage(live, "timeout")
             self._hold()
             return f"timeout({exc.process})"
+        except InputError:
+            raise  # bad input (a skill's range beyond the force limit...): exit 2, not a run failure
+        except Exception as exc:  # noqa: BLE001 - any fault ends the task cleanly, robot holding
+            self._close_stage(live, "error")
+            self._hold()
+            self.events.append((cell.world.time_s, f"error: {type(exc).__name__}: {exc}"))
+            return f"error({type(exc).__name__}: {exc})"
         self._close_stage(live, None)
         if status == "success":
             return "success"
