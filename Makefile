@@ -24,13 +24,13 @@ $(BIN)/crs: pyproject.toml
 	touch $(BIN)/crs
 
 demo: setup
-	$(BIN)/crs demo
+	$(BIN)/crs run peg_in_hole --out out/demo
 
 test: setup
 	$(BIN)/python -m pytest -q
 
 bench: setup
-	$(BIN)/crs bench sim
+	$(BIN)/crs bench
 
 lint: setup
 	$(BIN)/python -m mypy crs_py sim/crs_sim
