@@ -377,7 +377,9 @@ class Scheduler:
 
 
 #: Scenario parameters that the knowledge base also knows (part dimensions).
-KB_SCENARIO_KEYS = ("clearance_mm", "peg_diameter_mm", "chamfer_mm", "hole_depth_mm", "pos_error_mm")
+KB_SCENARIO_KEYS = (
+    "clearance_mm", "peg_diameter_mm", "chamfer_mm", "hole_depth_mm", "pos_error_mm", "friction",
+)
 
 
 def run_task(

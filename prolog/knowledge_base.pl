@@ -58,6 +58,8 @@ param_default(contact_force_n,     [1.0, 5.0],         interval).
 param_default(pressing_force_n,    [2.0, 6.0],         interval).
 param_default(butting_force_n,     [1.0, 4.0],         interval).
 param_default(seating_force_n,     [4.0, 10.0],        interval).
+param_default(friction,            0.3,                nonneg).
+param_default(butting_margin_n,    1.0,                nonneg).
 
 %!  kb_param_names(-Keys) is det.
 %
@@ -284,9 +286,26 @@ force_range(Level, Lo, Hi) :-
     must_be(atom, Level),
     atom_concat(Level, '_force_n', Key),
     (   param_default(Key, _, interval)
-    ->  kb_param(Key, [Lo, Hi])
+    ->  kb_param(Key, [Lo0, Hi0]),
+        level_range(Level, Lo0, Hi0, Lo, Hi)
     ;   existence_error(force_level, Level)
     ).
+
+%!  level_range(+Level, +Lo0, +Hi0, -Lo, -Hi) is det.
+%
+%   The `butting` level must lie above the friction of sliding while
+%   pressing (friction x the upper pressing force, plus a margin), or the
+%   slide itself reads as butting; its width is kept. Other levels are as
+%   given.
+
+level_range(butting, Lo0, Hi0, Lo, Hi) :-
+    !,
+    kb_param(friction, Mu),
+    kb_param(pressing_force_n, [_, PHi]),
+    kb_param(butting_margin_n, M),
+    Lo is max(Lo0, Mu*PHi + M),
+    Hi is Lo + (Hi0 - Lo0).
+level_range(_, Lo, Hi, Lo, Hi).
 
 %!  refine(+DesignStep, -Skills) is det.
 %

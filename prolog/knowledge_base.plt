@@ -40,7 +40,22 @@ test(bottom_range) :-
 test(skill_ranges_fit) :-
     kb_reset,
     skill_ranges(fit(d1, d2), R),
-    assertion(R = [d1-range(_, _, 1.0, 4.0), d2-range(_, _, 2.0, 6.0)]).
+    % butting (d1) is lifted above sliding friction: 0.3 * 6.0 + 1.0 = 2.8 N,
+    % keeping its 3 N width; pressing (d2) is as given.
+    R = [d1-range(_, _, BLo, BHi), d2-range(_, _, 2.0, 6.0)],
+    assertion(near(BLo, 2.8)),
+    assertion(near(BHi, 5.8)).
+
+test(butting_follows_friction) :-
+    kb_reset,
+    kb_set_param(friction, 0.0),
+    force_range(butting, Lo0, Hi0),
+    assertion(near(Lo0, 1.0)),
+    assertion(near(Hi0, 4.0)),
+    kb_set_param(friction, 0.6),
+    force_range(butting, Lo, _),
+    assertion(near(Lo, 4.6)),
+    kb_reset.
 
 test(approach_clears_chamfer) :-
     kb_reset,
