@@ -178,30 +178,36 @@ class World:
 
     # ----------------------------------------------------------------- building
     def _make_block(self) -> int:
+        """Part a as one static multibody whose frame is A: every box is a link
+        fixed to a shapeless base (PyBullet ignores the frame orientations of a
+        compound shape from createCollisionShapeArray, so the tilted chamfer
+        boxes must be links)."""
         cid = self.client
         boxes = block_boxes(self.spec)
-        shapes, positions, orients = [], [], []
+        grey = [0.6, 0.6, 0.65, 1.0]
+        cols, viss, poss, orns = [], [], [], []
         for b in boxes:
-            shapes.append(list(b.half_extents_m))
-            positions.append(list(b.p_AB_A))
+            he = list(b.half_extents_m)
+            cols.append(p.createCollisionShape(p.GEOM_BOX, halfExtents=he, physicsClientId=cid))
+            viss.append(p.createVisualShape(p.GEOM_BOX, halfExtents=he, rgbaColor=grey, physicsClientId=cid))
+            poss.append(list(b.p_AB_A))
             euler = (b.pitch_rad, 0.0, 0.0) if b.axis == "x" else (0.0, b.pitch_rad, 0.0)
-            orients.append(list(p.getQuaternionFromEuler(euler)))
+            orns.append(list(p.getQuaternionFromEuler(euler)))
+        pos, orn = pose_to_pq(self.X_WT_true)
         n = len(boxes)
-        col = p.createCollisionShapeArray(
-            [p.GEOM_BOX] * n, halfExtents=shapes, collisionFramePositions=positions,
-            collisionFrameOrientations=orients, physicsClientId=cid,
-        )
-        vis = p.createVisualShapeArray(
-            [p.GEOM_BOX] * n, halfExtents=shapes, visualFramePositions=positions,
-            visualFrameOrientations=orients, rgbaColors=[[0.6, 0.6, 0.65, 1.0]] * n,
+        body = p.createMultiBody(
+            0.0, -1, -1, pos, orn,
+            linkMasses=[0.0] * n, linkCollisionShapeIndices=cols, linkVisualShapeIndices=viss,
+            linkPositions=poss, linkOrientations=orns, linkInertialFramePositions=[[0.0, 0.0, 0.0]] * n,
+            linkInertialFrameOrientations=[[0.0, 0.0, 0.0, 1.0]] * n, linkParentIndices=[0] * n,
+            linkJointTypes=[p.JOINT_FIXED] * n, linkJointAxis=[[0.0, 0.0, 1.0]] * n,
             physicsClientId=cid,
         )
-        pos, orn = pose_to_pq(self.X_WT_true)
-        body = p.createMultiBody(0.0, col, vis, pos, orn, physicsClientId=cid)
-        p.changeDynamics(
-            body, -1, lateralFriction=self.scenario.friction, contactStiffness=CONTACT_STIFFNESS_N_M,
-            contactDamping=CONTACT_DAMPING_N_S_M, physicsClientId=cid,
-        )
+        for link in range(-1, n):
+            p.changeDynamics(
+                body, link, lateralFriction=self.scenario.friction, contactStiffness=CONTACT_STIFFNESS_N_M,
+                contactDamping=CONTACT_DAMPING_N_S_M, physicsClientId=cid,
+            )
         # The fixture: a plate under the block (visual only, so it never touches the arm).
         bs = self.spec.block_size_m
         plate = [0.5 * bs[0] + 0.02, 0.5 * bs[1] + 0.02, 0.005]
