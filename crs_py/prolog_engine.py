@@ -31,12 +31,21 @@ imported), so :class:`PrologEngine` enforces the rules that make that safe:
   database itself (``crs_bridge:engine_open/1``), not in Python module state;
 * every call comes from the thread that opened the engine; another thread
   gets a :class:`~crs_py.errors.CrsError` before anything touches Prolog;
-* one query at a time: a call made while another is open (e.g. from inside a
-  foreign predicate) is refused;
+* calls nest, strictly: a foreign predicate may call back into Prolog (the
+  scheduler that ``run/2`` of the REPL starts calls the executor once per
+  control tick). Each call opens its own foreign frame and query inside the
+  running one and closes both before it returns, so only the innermost query
+  is ever active, and it is the only one touched. A Prolog error of an inner
+  call that Python does not handle is raised again in the outer query as the
+  *same* Prolog term (kept with ``PL_record``), so ``existence_error(skill,
+  S)`` stays itself across any depth; :meth:`close` is refused while a
+  query is open;
 * the flag ``debug_on_error`` is false, queries run with ``PL_Q_NODEBUG``,
   the tracer's interception hook answers ``continue`` instead of prompting
   and Prolog's ``user_input`` is an empty stream, so no Prolog error can
-  open the tracer or read the process's standard input.
+  open the tracer or read the process's standard input. The one exception
+  is :meth:`PrologEngine.toplevel`, which hands the terminal to SWI-Prolog's
+  own toplevel on purpose and restores all of this when it returns.
 
 Closing the engine unloads the files it consulted and removes the foreign
 predicates it registered; a later engine in the same process starts from the
@@ -114,7 +123,8 @@ _BRIDGE_SOURCE = r"""
             error_message/2,
             claim/1,
             release/1,
-            abolish_foreign/3
+            abolish_foreign/3,
+            toplevel/1
           ]).
 :- dynamic collecting/1, collected/5, engine_open/1.
 
@@ -221,6 +231,59 @@ abolish_foreign(Module, Name, Arity) :-
 :- multifile user:prolog_trace_interception/4.
 :- dynamic user:prolog_trace_interception/4.
 user:prolog_trace_interception(_Port, _Frame, _Choice, continue).
+
+%!  toplevel(+LineEditing) is det.
+%
+%   Run SWI-Prolog's own toplevel (prolog/0) on the process's terminal
+%   until it reads end of file. While it runs, user_input is the stream
+%   of file descriptor 0 (the bridge keeps an empty stream there
+%   otherwise), errors are reported, the tracer may prompt, and with
+%   LineEditing `true` and a terminal on stdin, library(editline) wraps
+%   the input and the per-directory history is enabled. Everything is
+%   restored when the toplevel returns.
+%
+%   @error existence_error(stream, stdin) when there is no stdin stream
+toplevel(Edit) :-
+    must_be(boolean, Edit),
+    stream_property(Quiet, alias(user_input)),
+    (   stream_property(In, file_no(0))
+    ->  true
+    ;   existence_error(stream, stdin)
+    ),
+    setup_call_cleanup(
+        enter_toplevel(In, Edit, Saved),
+        prolog,
+        leave_toplevel(Quiet, Saved)).
+
+enter_toplevel(In, Edit, saved(Prompt, Report, Hook)) :-
+    set_stream(In, alias(user_input)),
+    prompt(Prompt, '|: '),
+    current_prolog_flag(report_error, Report),
+    set_prolog_flag(report_error, true),
+    (   retract((user:prolog_trace_interception(_, _, _, continue) :- true))
+    ->  Hook = true
+    ;   Hook = false
+    ),
+    (   Edit == true,
+        stream_property(In, tty(true))
+    ->  catch(line_editing, E, print_message(warning, E))
+    ;   true
+    ).
+
+line_editing :-
+    use_module(library(editline)),
+    editline:el_wrap,
+    use_module(library(prolog_history)),
+    prolog_history:prolog_history(enable).
+
+leave_toplevel(Quiet, saved(Prompt, Report, Hook)) :-
+    set_stream(Quiet, alias(user_input)),
+    prompt(_, Prompt),
+    set_prolog_flag(report_error, Report),
+    (   Hook == true
+    ->  asserta(user:prolog_trace_interception(_, _, _, continue))
+    ;   true
+    ).
 """
 
 
@@ -297,6 +360,9 @@ class _Api:
             "PL_register_foreign_in_module",
             [ctypes.c_char_p, ctypes.c_char_p, _cint, ctypes.c_void_p, _cint], _cint,
         )
+        self.record = _fn("PL_record", [_term], ctypes.c_void_p)
+        self.recorded = _fn("PL_recorded", [ctypes.c_void_p, _term], _cint)
+        self.erase = _fn("PL_erase", [ctypes.c_void_p], None)
         self.thread_self = _fn("PL_thread_self", [], _cint)
         self.thread_attach = _fn("PL_thread_attach_engine", [ctypes.c_void_p], _cint)
         self.t_var = _pl.PL_VARIABLE
@@ -329,11 +395,15 @@ class PrologEngine:
         self._thread = threading.get_ident()
         self._preds: dict[tuple[str, str, int], int] = {}
         self._functors: dict[tuple[str, int], int] = {}
-        self._busy = False
+        self._depth = 0
         self._closed = False
         self._files: list[str] = []
         self._foreign: dict[tuple[str, str, int], Any] = {}
         self._pending: dict[int, BaseException] = {}
+        # Prolog errors of inner calls, kept (PL_record) until the outermost
+        # call ends, so a foreign predicate can raise the same term again.
+        self._records: dict[int, int] = {}
+        self._reraised: dict[str, BaseException] = {}
         self._ids = itertools.count(1)
         self._token = f"{os.getpid()}-{id(self)}"
         self._attach()
@@ -398,11 +468,23 @@ class PrologEngine:
                 f"{self._name} belongs to thread {self._thread}; the Prolog engine "
                 f"is used from one thread only (called from {threading.get_ident()})"
             )
-        if self._busy:
-            raise CrsError(
-                f"{self._name}: a Prolog query is already open (nested call, e.g. "
-                "from inside a foreign predicate); one query at a time"
-            )
+
+    def _enter(self) -> None:
+        self._depth += 1
+
+    def _leave(self) -> None:
+        self._depth -= 1
+        if self._depth == 0:
+            self._pending.clear()
+            self._reraised.clear()
+            for record in self._records.values():
+                self._api.erase(record)
+            self._records.clear()
+
+    @property
+    def depth(self) -> int:
+        """How many calls are open: 0 idle, 1 a call, 2 a call made from inside it..."""
+        return self._depth
 
     @property
     def closed(self) -> bool:
@@ -434,15 +516,17 @@ class PrologEngine:
             UnknownSkillError: The goal threw ``existence_error(skill, S)``.
             ParameterError: The goal threw ``existence_error(parameter, K)``.
             PrologError: Any other Prolog exception.
-            CrsError: Wrong thread, nested call or closed engine.
+            CrsError: Wrong thread or closed engine.
+
+        A call made from inside a foreign predicate (a nested call) runs as
+        an inner query of the running one; see the module docstring.
         """
         self._check()
-        self._busy = True
+        self._enter()
         try:
             return self._raw_call(module, name, args, n_out)
         finally:
-            self._busy = False
-            self._pending.clear()
+            self._leave()
 
     def once(self, goal: str) -> dict[str, Value] | None:
         """Parse and run a goal text once in module ``user``.
@@ -461,12 +545,41 @@ class PrologEngine:
             raise CrsError(f"once_text returned {result!r}")
         return {str(n): v for n, v in zip(names, values)}
 
+    def toplevel(self, line_editing: bool = True) -> None:
+        """Run SWI-Prolog's interactive toplevel on this process's terminal.
+
+        Reads queries from standard input (file descriptor 0) and prints
+        answers on standard output until end of file (Ctrl-D), then returns
+        with the bridge's quiet setup restored (see ``crs_bridge:toplevel/1``
+        in the bridge source). The query runs without ``PL_Q_NODEBUG``, so
+        ``trace/0`` works as in ``swipl``. Foreign predicates called from the
+        toplevel may call back into Prolog (nested calls). ``halt/0`` ends
+        the process from inside Prolog (status 0): register an ``at_halt/1``
+        hook for anything that must be released first.
+
+        Args:
+            line_editing: Load ``library(editline)`` and the query history
+                when standard input is a terminal.
+
+        Raises:
+            CrsError: Wrong thread or closed engine.
+        """
+        self._check()
+        self._enter()
+        try:
+            self._raw_call(
+                "crs_bridge", "toplevel", ["true" if line_editing else "false"], 0,
+                flags=_pl.PL_Q_CATCH_EXCEPTION,
+            )
+        finally:
+            self._leave()
+
     def _once_raw(self, module: str, name: str, args: Sequence[Value]) -> bool:
-        self._busy = True
+        self._enter()
         try:
             return self._raw_call(module, name, args, 0) is not None
         finally:
-            self._busy = False
+            self._leave()
 
     def _pred(self, module: str, name: str, arity: int) -> int:
         key = (module, name, arity)
@@ -477,7 +590,8 @@ class PrologEngine:
         return pred
 
     def _raw_call(
-        self, module: str, name: str, args: Sequence[Value], n_out: int
+        self, module: str, name: str, args: Sequence[Value], n_out: int,
+        flags: int = _Q_FLAGS,
     ) -> tuple[Value, ...] | None:
         api = self._api
         arity = len(args) + n_out
@@ -487,7 +601,7 @@ class PrologEngine:
             t0 = api.new_term_refs(arity) if arity else api.new_term_ref()
             for i, value in enumerate(args):
                 self._put(t0 + i, value)
-            qid = api.open_query(None, _Q_FLAGS, pred, t0)
+            qid = api.open_query(None, flags, pred, t0)
             exc = 0
             try:
                 if not api.next_solution(qid):
@@ -500,8 +614,11 @@ class PrologEngine:
                     return tuple(self._get(t0 + len(args) + j) for j in range(n_out))
             finally:
                 api.cut_query(qid)
-            if isinstance(error, PrologError):
+            fresh = getattr(error, "_crs_prolog_record", None) is None
+            if fresh and isinstance(error, PrologError):
                 error = PrologError(error.term, self._message(exc, error.term))
+            if self._depth > 1 and not self._is_python_exception(exc):
+                self._keep_record(error, exc)
             raise error
         finally:
             api.discard_frame(fid)
@@ -600,6 +717,8 @@ class PrologEngine:
         """Map a Prolog exception term on the Python exception to raise."""
         api = self._api
         text = self._text(exc_term, _CVT_WRITEQ) or "<unprintable Prolog exception>"
+        if self._reraised and _shape(text) in self._reraised:
+            return self._reraised.pop(_shape(text))
         formal = api.new_term_ref()
         if self._is(exc_term, "error", 2) and api.get_arg(1, exc_term, formal):
             arg1 = api.new_term_ref()
@@ -641,9 +760,40 @@ class PrologEngine:
             self._functors[key] = functor
         return functor
 
+    def _is_python_exception(self, exc_term: int) -> bool:
+        formal = self._api.new_term_ref()
+        return bool(
+            self._is(exc_term, "error", 2)
+            and self._api.get_arg(1, exc_term, formal)
+            and self._is(formal, "python_exception", 3)
+        )
+
+    def _keep_record(self, error: BaseException, exc_term: int) -> None:
+        """Remember the Prolog term an inner call's Python exception came from."""
+        key = next(self._ids)
+        self._records[key] = self._api.record(exc_term)
+        try:
+            setattr(error, "_crs_prolog_record", key)
+        except AttributeError:  # an exception class with __slots__
+            self._api.erase(self._records.pop(key))
+
     def _raise_in_prolog(self, exc: BaseException) -> int:
-        """Raise ``error(python_exception(Id, Class, Message), _)`` in Prolog."""
+        """Raise the exception of a foreign predicate in Prolog.
+
+        An exception that came from a Prolog error of an inner call (see
+        :meth:`_keep_record`) raises that same Prolog term again; any other
+        raises ``error(python_exception(Id, Class, Message), _)``. Either way
+        the Python object is kept, so the outer :meth:`call` re-raises it.
+        """
         api = self._api
+        record = self._records.get(getattr(exc, "_crs_prolog_record", -1))
+        if record is not None:
+            term = api.new_term_ref()
+            if api.recorded(record, term):
+                text = self._text(term, _CVT_WRITEQ)
+                if text is not None:
+                    self._reraised[_shape(text)] = exc
+                return int(api.raise_exception(term))
         key = next(self._ids)
         self._pending[key] = exc
         args = api.new_term_refs(3)
@@ -707,11 +857,11 @@ class PrologEngine:
             self._files.append(file)
 
     def _unload(self, file: str) -> None:
-        self._busy = True
+        self._enter()
         try:
             self._raw_call("user", "unload_file", [file], 0)
         finally:
-            self._busy = False
+            self._leave()
 
     # --------------------------------------------------------------- foreign
 
@@ -788,7 +938,12 @@ class PrologEngine:
             return
         if threading.get_ident() != self._thread:
             raise CrsError(f"{self._name} must be closed on the thread that opened it")
-        self._busy = True
+        if self._depth:
+            raise CrsError(
+                f"{self._name} cannot be closed while a Prolog query is open "
+                "(close called from inside a foreign predicate)"
+            )
+        self._enter()
         try:
             for file in reversed(self._files):
                 self._raw_call("user", "unload_file", [file], 0)
@@ -796,7 +951,7 @@ class PrologEngine:
                 self._raw_call("crs_bridge", "abolish_foreign", [module, name, arity], 0)
             self._raw_call("crs_bridge", "release", [self._token], 0)
         finally:
-            self._busy = False
+            self._leave()
             self._closed = True
             self._files.clear()
 
@@ -821,6 +976,15 @@ def _load_message(raw: Value) -> LoadMessage:
             detail,
         )
     return LoadMessage("error", "", 0, 0, str(raw))
+
+
+def _shape(text: str) -> str:
+    """A term's writeq text with its variable names blanked (``_123`` to ``_``).
+
+    A term copied by ``PL_recorded`` has fresh variables, so its text differs
+    from the original's only in those names.
+    """
+    return re.sub(r"(?<![A-Za-z0-9_'])_G?\d+", "_", text)
 
 
 def _quote_string(text: str) -> str:

@@ -18,10 +18,22 @@ Lifetime rules (pyswip's engine is process-global):
   and stays loaded; every Session calls the library's ``kb_reset/0`` when it
   opens, so parameters changed with :meth:`Session.kb_set_param` do not leak
   into the next Session.
+* A Session may be used from inside a foreign predicate it registered (a
+  nested call, as the REPL's ``run/2`` does); closing it is refused then.
 * A file with any syntax error or load warning raises
   :class:`~crs_py.errors.SkillFileError` (file:line:column) and is unloaded
   again first, so nothing half-loaded runs. When the constructor's files
   fail, the Session is closed before the exception propagates.
+
+Example (run a task on the simulated arm; see ``docs/python.md``)::
+
+    from crs_py import Session
+    from crs_py.scenario import Scenario
+
+    with Session(["my_skills.pl"], scenario=Scenario(seed=3)) as session:
+        tree = session.reduce("touch(d2)")     # the reduction tree, as dicts
+        result = session.run("touch(d2)")      # a crs_py.trace.RunResult
+        print(result.success, result.reason, len(result.trace))
 """
 
 from __future__ import annotations
@@ -31,15 +43,47 @@ import json
 import os
 from pathlib import Path
 from types import TracebackType
-from typing import Any, Callable, Iterable, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from crs_py.errors import CrsError, ParameterError, PrologError
 from crs_py.prolog_engine import PrologEngine, Text, Value
+from crs_py.scenario import Scenario
+from crs_py.trace import RunResult, TickRecord
+
+if TYPE_CHECKING:  # the scheduler imports this module; import it lazily
+    from crs_py.scheduler import SchedulerConfig
+    from crs_sim.world import World
 
 LIBRARY_FILE = "crs.pl"
 """The file of ``crs_py.prolog`` that loads the whole skill language."""
 
 _INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error(")
+
+VARIANTS = ("new", "legacy")
+"""The automaton variants: the paper's (``new``) and the earlier one [21]."""
+
+Observer = Callable[["World", TickRecord], None]
+"""Called every control tick with the world (ground truth) and the tick's record."""
+
+
+def check_variant(variant: str) -> str:
+    """Return ``variant`` if it is one of :data:`VARIANTS`.
+
+    Raises:
+        ParameterError: Any other value (key ``variant``).
+    """
+    if variant not in VARIANTS:
+        raise ParameterError("variant", f"{variant!r} is not one of {', '.join(VARIANTS)}")
+    return variant
+
+
+def _check_scenario(scenario: object) -> Scenario:
+    if not isinstance(scenario, Scenario):
+        raise ParameterError(
+            "scenario",
+            f"expected a crs_py.scenario.Scenario, got {type(scenario).__name__}",
+        )
+    return scenario
 
 
 def library_dir() -> Path:
@@ -83,6 +127,10 @@ class Session:
 
     Args:
         files: User skill files to consult after the library, in order.
+        scenario: The scenario :meth:`run` builds its world from (default:
+            ``Scenario()``, every parameter at its default).
+        variant: The automaton variant :meth:`run` uses unless told
+            otherwise, ``"new"`` (the paper's) or ``"legacy"``.
         library: ``True`` loads the skill language (``crs.pl`` of
             :func:`library_dir`); a path loads that file instead; ``False``
             loads none (tests of the bridge itself).
@@ -92,6 +140,7 @@ class Session:
 
     Raises:
         CrsError: Another Session is open in this process.
+        ParameterError: A bad ``scenario`` or ``variant`` (nothing is opened).
         SkillFileError: The library or a user file has an error or warning.
     """
 
@@ -99,9 +148,13 @@ class Session:
         self,
         files: Iterable[str | os.PathLike[str]] = (),
         *,
+        scenario: Scenario | None = None,
+        variant: str = "new",
         library: bool | str | os.PathLike[str] = True,
         api_module: str = "crs",
     ) -> None:
+        self._scenario = Scenario() if scenario is None else _check_scenario(scenario)
+        self._variant = check_variant(variant)
         self._api_module = api_module
         self._engine = PrologEngine("Session")
         try:
@@ -112,11 +165,36 @@ class Session:
                     f"( current_predicate({api_module}:kb_reset/0)"
                     f" -> {api_module}:kb_reset ; true )"
                 )
-            for path in files:
-                self.consult(path)
+            for user_file in files:
+                self.consult(user_file)
         except BaseException:
             self._engine.close()
             raise
+
+    # ------------------------------------------------------------- settings
+
+    @property
+    def scenario(self) -> Scenario:
+        """The scenario :meth:`run` builds its world from.
+
+        Set it to another :class:`~crs_py.scenario.Scenario` (derive one with
+        ``dataclasses.replace`` or ``Scenario.from_overrides``); anything else
+        raises :class:`~crs_py.errors.ParameterError`.
+        """
+        return self._scenario
+
+    @scenario.setter
+    def scenario(self, value: Scenario) -> None:
+        self._scenario = _check_scenario(value)
+
+    @property
+    def variant(self) -> str:
+        """The default automaton variant of :meth:`run`, ``"new"`` or ``"legacy"``."""
+        return self._variant
+
+    @variant.setter
+    def variant(self, value: str) -> None:
+        self._variant = check_variant(value)
 
     # --------------------------------------------------------------- general
 
@@ -183,8 +261,7 @@ class Session:
             UnknownSkillError: No such name in the skill base.
             ParameterError: A malformed name or an unknown variant.
         """
-        if variant not in ("new", "legacy"):
-            raise ParameterError("variant", f"{variant!r} is not one of new, legacy")
+        check_variant(variant)
         return self._json_call("crs_fsa_json", [name, variant], "name", name)
 
     def reduce(self, task: str) -> dict[str, Any]:
@@ -198,6 +275,52 @@ class Session:
             ``children`` (same shape), ``file`` and ``line`` of the rule used.
         """
         return self._json_call("crs_reduce_json", [task], "task", task)
+
+    def run(
+        self,
+        task: str,
+        *,
+        variant: str | None = None,
+        trace: bool = True,
+        observer: Observer | None = None,
+        config: "SchedulerConfig | None" = None,
+        gui: bool = False,
+    ) -> RunResult:
+        """Run a task on the simulated arm in a fresh world built from :attr:`scenario`.
+
+        Calls :func:`crs_py.scheduler.run_task`: the scenario's part
+        dimensions go to the knowledge base, a work cell is built, the task
+        runs one Prolog tick per control tick, and the cell is closed again.
+        A task that runs and fails is not an exception: look at
+        ``result.success`` and ``result.reason``.
+
+        Args:
+            task: The task as text, e.g. ``"peg_in_hole"``, ``"touch(d2)"``
+                or a task of a consulted user file.
+            variant: ``"new"`` or ``"legacy"``; default :attr:`variant`.
+            trace: Keep one :class:`~crs_py.trace.TickRecord` per control
+                tick in ``result.trace`` (positions in T, m; forces in T, N).
+            observer: Called every tick as ``observer(world, record)``.
+            config: Speeds and time limits
+                (:class:`crs_py.scheduler.SchedulerConfig`).
+            gui: Show the PyBullet GUI (needs a display).
+
+        Returns:
+            The run's :class:`~crs_py.trace.RunResult`: success judged from
+            the world's ground truth, reason, simulated time (s), peak
+            force (N), insertion depth (mm), executed steps and the trace.
+
+        Raises:
+            UnknownSkillError: The task is not in the skill base.
+            ParameterError: A malformed task or a bad variant (nothing moved).
+        """
+        from crs_py.scheduler import run_task
+
+        chosen = self._variant if variant is None else check_variant(variant)
+        return run_task(
+            self, task, self._scenario,
+            variant=chosen, config=config, trace=trace, observer=observer, gui=gui,
+        )
 
     def kb(self) -> dict[str, Any]:
         """The knowledge base (parts, landmarks, parameters) as decoded JSON."""
@@ -264,4 +387,6 @@ class Session:
         self.close()
 
 
-__all__ = ["Session", "library_dir", "LIBRARY_FILE", "Text"]
+__all__ = [
+    "Session", "library_dir", "check_variant", "LIBRARY_FILE", "VARIANTS", "Observer", "Text",
+]

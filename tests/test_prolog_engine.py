@@ -135,11 +135,99 @@ def test_wrong_output_count_from_foreign_is_an_error(engine: PrologEngine) -> No
         engine.once("py_pair(1, A, B)")
 
 
-def test_nested_call_from_foreign_is_refused(engine: PrologEngine) -> None:
-    engine.register_foreign("py_nested", lambda: engine.once("true"), 0)
-    with pytest.raises(CrsError, match="already open"):
-        engine.once("py_nested")
-    assert engine.once("X = 1") == {"X": 1}  # the engine is still usable
+def test_nested_call_two_levels_deep(engine: PrologEngine, tmp_path: Path) -> None:
+    """Prolog -> Python -> Prolog -> Python -> Prolog, with values at each level."""
+    path = write(tmp_path, "nest.pl", """\
+        outer(X, Y) :- py_level1(X, A), Y is A + 1.
+        middle(X, Y) :- py_level2(X, B), Y is B * 10.
+    """)
+    engine.consult(path)
+    depths: list[int] = []
+
+    def level1(x: int) -> int:
+        depths.append(engine.depth)
+        got = engine.call("user", "middle", [x], 1)
+        assert got is not None
+        depths.append(engine.depth)
+        return int(got[0]) + x  # x is still this level's input after the inner call
+
+    def level2(x: int) -> int:
+        depths.append(engine.depth)
+        got = engine.once(f"Z is {x} * 2")
+        assert got is not None
+        return int(got["Z"])  # type: ignore[arg-type]
+
+    engine.register_foreign("py_level1", level1, 1, 1)
+    engine.register_foreign("py_level2", level2, 1, 1)
+    assert engine.call("user", "outer", [3], 1) == (64,)  # (3*2*10 + 3) + 1
+    assert depths == [1, 2, 1]
+    assert engine.depth == 0
+    assert engine.call("user", "outer", [1], 1) == (22,)  # usable again
+
+
+def test_inner_prolog_error_propagates_as_the_same_term(
+    engine: PrologEngine, tmp_path: Path
+) -> None:
+    path = write(tmp_path, "nest_err.pl", """\
+        inner(S) :- throw(error(existence_error(skill, S), _)).
+        outer(S) :- py_back(S).
+        caught(S, Got) :- catch(outer(S), error(existence_error(skill, Got), _), true).
+    """)
+    engine.consult(path)
+    seen: list[BaseException] = []
+
+    def back(s: str) -> None:
+        try:
+            engine.call("user", "inner", [s], 0)
+        except UnknownSkillError as exc:
+            seen.append(exc)
+            raise
+
+    engine.register_foreign("py_back", back, 1)
+    # Prolog code above the foreign predicate sees the original ISO term ...
+    assert engine.call("user", "caught", ["wiggle"], 1) == ("wiggle",)
+    # ... and uncaught, Python gets the very exception object of the inner call.
+    with pytest.raises(UnknownSkillError) as info:
+        engine.call("user", "outer", ["wobble"], 0)
+    assert info.value is seen[-1] and info.value.name == "wobble"
+    assert engine.depth == 0 and engine.once("X = 1") == {"X": 1}
+
+
+def test_python_exception_at_the_inner_level_comes_out(
+    engine: PrologEngine, tmp_path: Path
+) -> None:
+    path = write(tmp_path, "nest_py.pl", """\
+        outer :- py_mid.
+        middle :- py_stop.
+    """)
+    engine.consult(path)
+    stop = SafetyStop("force_limit", "41 N > 40 N")
+
+    def raise_stop() -> None:
+        raise stop
+
+    engine.register_foreign("py_mid", lambda: engine.call("user", "middle", [], 0), 0)
+    engine.register_foreign("py_stop", raise_stop, 0)
+    with pytest.raises(SafetyStop) as info:
+        engine.call("user", "outer", [], 0)
+    assert info.value is stop
+
+
+def test_inner_error_handled_in_python_does_not_leak(engine: PrologEngine) -> None:
+    def tolerant() -> int:
+        with pytest.raises(PrologError):
+            engine.once("X is foo + 1")
+        return 7
+
+    engine.register_foreign("py_tolerant", tolerant, 0, 1)
+    assert engine.once("py_tolerant(X)") == {"X": 7}
+
+
+def test_close_is_refused_inside_a_query(engine: PrologEngine) -> None:
+    engine.register_foreign("py_close", engine.close, 0)
+    with pytest.raises(CrsError, match="cannot be closed while a Prolog query is open"):
+        engine.once("py_close")
+    assert not engine.closed and engine.once("X = 1") == {"X": 1}
 
 
 def test_consult_good_file(engine: PrologEngine, tmp_path: Path) -> None:
