@@ -20,6 +20,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 Mat = NDArray[np.float64]
+#: A 3- or 6-vector given as a sequence or an array.
+Vec = Sequence[float] | NDArray[np.float64]
 
 #: Task-frame direction names in axis order (x, y, z of T).
 DIRECTIONS: tuple[str, str, str] = ("d1", "d3", "d2")
@@ -27,7 +29,7 @@ DIRECTIONS: tuple[str, str, str] = ("d1", "d3", "d2")
 AXIS: dict[str, int] = {"d1": 0, "d3": 1, "d2": 2}
 
 
-def quat_to_matrix(q_xyzw: Sequence[float]) -> Mat:
+def quat_to_matrix(q_xyzw: Vec) -> Mat:
     """The 3x3 rotation of a quaternion (x, y, z, w); normalises it first."""
     x, y, z, w = (float(v) for v in q_xyzw)
     n = math.sqrt(x * x + y * y + z * z + w * w)
@@ -80,7 +82,7 @@ def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Mat:
     return Rz @ Ry @ Rx
 
 
-def make_pose(p: Sequence[float], R: Mat | None = None) -> Mat:
+def make_pose(p: Vec, R: Mat | None = None) -> Mat:
     """A 4x4 pose from a position (m) and a 3x3 rotation (identity when None)."""
     X = np.eye(4)
     if R is not None:
@@ -89,7 +91,7 @@ def make_pose(p: Sequence[float], R: Mat | None = None) -> Mat:
     return X
 
 
-def pose_from_pq(p: Sequence[float], q_xyzw: Sequence[float]) -> Mat:
+def pose_from_pq(p: Vec, q_xyzw: Vec) -> Mat:
     """A 4x4 pose from a position (m) and a quaternion (x, y, z, w)."""
     return make_pose(p, quat_to_matrix(q_xyzw))
 
@@ -109,19 +111,19 @@ def inverse(X_AB: Mat) -> Mat:
     return X
 
 
-def translation(p: Sequence[float]) -> Mat:
+def translation(p: Vec) -> Mat:
     """A pure translation pose, m."""
     return make_pose(p)
 
 
-def cross3(a: Sequence[float], b: Sequence[float]) -> NDArray[np.float64]:
+def cross3(a: Vec, b: Vec) -> NDArray[np.float64]:
     """The cross product of two 3-vectors (faster than ``numpy.cross`` for one pair)."""
     ax, ay, az = float(a[0]), float(a[1]), float(a[2])
     bx, by, bz = float(b[0]), float(b[1]), float(b[2])
     return np.array([ay * bz - az * by, az * bx - ax * bz, ax * by - ay * bx])
 
 
-def rotate_wrench(R_AB: Mat, F_B: Sequence[float]) -> NDArray[np.float64]:
+def rotate_wrench(R_AB: Mat, F_B: Vec) -> NDArray[np.float64]:
     """Re-express a wrench (fx, fy, fz, tx, ty, tz) from frame B's axes in frame A's axes.
 
     The reference point is unchanged; only the axes rotate.
@@ -130,7 +132,7 @@ def rotate_wrench(R_AB: Mat, F_B: Sequence[float]) -> NDArray[np.float64]:
     return np.concatenate([R_AB @ F[:3], R_AB @ F[3:]])
 
 
-def shift_wrench(F: Sequence[float], p_PQ: Sequence[float]) -> NDArray[np.float64]:
+def shift_wrench(F: Vec, p_PQ: Vec) -> NDArray[np.float64]:
     """Move a wrench's reference point from P to Q (same axes): ``tau_Q = tau_P - p_PQ x f``."""
     w = np.asarray(F, dtype=float)
     f = w[:3]
@@ -188,6 +190,6 @@ class TaskFrames:
         """A tool pose in T re-expressed in B (what the robot library is commanded)."""
         return self.X_BT @ X_TTool
 
-    def vector_B_to_T(self, v_B: Sequence[float]) -> NDArray[np.float64]:
+    def vector_B_to_T(self, v_B: Vec) -> NDArray[np.float64]:
         """A free vector (force, velocity) from B's axes into T's axes."""
         return self.X_TB[:3, :3] @ np.asarray(v_B, dtype=float)

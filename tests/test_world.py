@@ -9,7 +9,7 @@ import numpy as np
 import pybullet as p
 import pytest
 
-from crs_py.errors import ParameterError
+from crs_py.errors import ParameterError, SimError
 from crs_py.frames import inverse
 from crs_py.scenario import Scenario
 from crs_sim.parts import CHAMFER_DROP_M, Box, block_boxes, part_specs
@@ -126,3 +126,14 @@ def test_world_steps_time_and_closes() -> None:
     assert world.peak_contact_force_n == 0.0  # the shaft starts in free space
     world.close()
     world.close()  # idempotent
+
+
+def test_gui_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    import sys
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the display check is for Linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    with pytest.raises(SimError, match="display"):
+        World(Scenario(), gui=True)

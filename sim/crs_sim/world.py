@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -148,6 +149,11 @@ class World:
         self.steps_per_tick = int(round(ratio))
         self.dt_s = 1.0 / scenario.physics_hz
         self.rng = np.random.default_rng(scenario.seed)
+        if gui and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+        ):
+            # PyBullet's GUI would end the whole process without an X server.
+            raise SimError("gui=True needs a display, and DISPLAY is not set")
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         if self.client < 0:
             raise SimError("could not connect to PyBullet (no display for gui=True?)")
