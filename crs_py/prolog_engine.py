@@ -237,7 +237,9 @@ user:prolog_trace_interception(_Port, _Frame, _Choice, continue).
 %   Run SWI-Prolog's own toplevel (prolog/0) on the process's terminal
 %   until it reads end of file. While it runs, user_input is the stream
 %   of file descriptor 0 (the bridge keeps an empty stream there
-%   otherwise), errors are reported, the tracer may prompt, and with
+%   otherwise), errors are reported as swipl reports them (flags
+%   report_error and debug_on_error true: an uncaught error prints its
+%   message and a backtrace), the tracer may prompt, and with
 %   LineEditing `true` and a terminal on stdin, library(editline) wraps
 %   the input and the per-directory history is enabled. Everything is
 %   restored when the toplevel returns.
@@ -255,11 +257,13 @@ toplevel(Edit) :-
         prolog,
         leave_toplevel(Quiet, Saved)).
 
-enter_toplevel(In, Edit, saved(Prompt, Report, Hook)) :-
+enter_toplevel(In, Edit, saved(Prompt, Report, Debug, Hook)) :-
     set_stream(In, alias(user_input)),
     prompt(Prompt, '|: '),
     current_prolog_flag(report_error, Report),
     set_prolog_flag(report_error, true),
+    current_prolog_flag(debug_on_error, Debug),
+    set_prolog_flag(debug_on_error, true),
     (   retract((user:prolog_trace_interception(_, _, _, continue) :- true))
     ->  Hook = true
     ;   Hook = false
@@ -276,10 +280,13 @@ line_editing :-
     use_module(library(prolog_history)),
     prolog_history:prolog_history(enable).
 
-leave_toplevel(Quiet, saved(Prompt, Report, Hook)) :-
+leave_toplevel(Quiet, saved(Prompt, Report, Debug, Hook)) :-
     set_stream(Quiet, alias(user_input)),
     prompt(_, Prompt),
     set_prolog_flag(report_error, Report),
+    set_prolog_flag(debug_on_error, Debug),
+    notrace,
+    nodebug,
     (   Hook == true
     ->  asserta(user:prolog_trace_interception(_, _, _, continue))
     ;   true

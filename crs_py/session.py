@@ -207,6 +207,26 @@ class Session:
         """
         self._engine.consult(path, module="user")
 
+    def load_library_file(self, name: str) -> None:
+        """Load a file of the skill language's directory (:func:`library_dir`) into ``user``.
+
+        Like the library itself it is loaded once per process and stays
+        loaded when the Session closes (e.g. ``repl.pl``, the REPL's
+        predicates).
+
+        Raises:
+            SkillFileError: The file is missing or has an error or warning.
+        """
+        self._engine.consult(library_dir() / name, module="user", track=False, reload=False)
+
+    def toplevel(self, line_editing: bool = True) -> None:
+        """Run SWI-Prolog's toplevel on the terminal until end of file.
+
+        See :meth:`crs_py.prolog_engine.PrologEngine.toplevel`; the REPL
+        (:mod:`crs_py.repl`) uses it.
+        """
+        self._engine.toplevel(line_editing)
+
     @property
     def files(self) -> list[str]:
         """Absolute paths of the user files consulted, in order."""

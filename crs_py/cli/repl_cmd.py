@@ -1,10 +1,62 @@
-"""`crs repl` (placeholder until its issue lands)."""
+"""``crs repl [FILES...]``: SWI-Prolog's toplevel with the skill language and a live world.
+
+Usage::
+
+    crs repl [FILES...] [--scenario FILE] [--set KEY=VALUE ...] [--seed N]
+        [--fsa new|legacy] [--gui] [--no-banner]
+
+The skill language is loaded, then the REPL's predicates (``prolog/repl.pl``),
+then each FILE (a file with an error or warning exits 2 before the prompt).
+The scenario is built as for ``crs run``: defaults, ``--scenario`` file, each
+``--set``, ``--seed``. See ``docs/repl.md``. Exit status 0 after Ctrl-D or
+``halt.``; ``halt(N).`` exits N.
+"""
 
 from __future__ import annotations
 
 import argparse
+import os
+import sys
 from typing import Any
+
+from crs_py.errors import InputError
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
-    """Register this subcommand (none yet)."""
+    """Register ``crs repl``."""
+    parser = sub.add_parser(
+        "repl", help="Prolog toplevel with the skill language and a simulated work cell",
+        description="SWI-Prolog's toplevel with the skill language loaded and a "
+                    "simulated work cell attached: run(Task, Result), reduce(Task, Tree), "
+                    "reset_world, set_scenario(Key, Value), scenario(Key, Value). "
+                    "Leave with Ctrl-D or halt.")
+    parser.add_argument("files", nargs="*", metavar="FILE", help="skill files to consult")
+    parser.add_argument("--scenario", metavar="FILE",
+                        help="scenario file (TOML, or JSON by extension .json)")
+    parser.add_argument("--set", dest="overrides", action="append", default=[],
+                        metavar="KEY=VALUE",
+                        help="set a scenario parameter (tuples as a,b,c); repeatable")
+    parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
+    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
+                        help="automaton variant of run/2 (default new)")
+    parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
+    parser.add_argument("--no-banner", dest="banner", action="store_false",
+                        help="do not print the greeting")
+    parser.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Open the session and the REPL, consult FILES, run the toplevel."""
+    from crs_py.cli.run_cmd import build_scenario
+    from crs_py.repl import Repl
+    from crs_py.session import Session
+
+    if args.gui and sys.platform.startswith("linux") and not (
+            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
+        raise InputError("--gui needs a display, and DISPLAY is not set")
+    scenario = build_scenario(args)
+    with Session(scenario=scenario, variant=args.fsa) as session:
+        with Repl(session, gui=args.gui) as repl:
+            for path in args.files:
+                session.consult(path)
+            return repl.loop(banner=args.banner)

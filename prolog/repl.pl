@@ -1,0 +1,309 @@
+:- module(crs_repl,
+          [ run/2,
+            run/3,
+            reset_world/0,
+            set_scenario/2,
+            scenario/2,
+            world_state/1,
+            crs_help/0
+          ]).
+
+/** <module> The predicates of the crs REPL
+
+`crs repl` runs SWI-Prolog's own toplevel with the skill language
+loaded and this module imported into `user`. Its predicates drive the
+simulated work cell through the Python runtime: Python registers the
+foreign predicates of module `crs_repl_backend` (see `crs_py/repl.py`)
+and this module checks the input, calls them with flat data and builds
+the answer terms.
+
+    ?- run(touch(d2), R).
+    R = result{fsa:new, insertion_depth_mm:0.0138, peak_force_n:2.07,
+               reason:success, sim_time_s:1.364,
+               steps:[step(approach_to(d2), [d2-[l,s]], 0.0, 0.712),
+                      step(touch_to(d2), [d2-[s,s]], 0.712, 1.36)],
+               success:true, task:touch(d2)}.
+
+The backend (all flat lists, atoms, numbers, text):
+
+  - run(+TaskText, +Variant, +Seed, +Overrides, +World, +TimeLimit, -Out):
+    Variant `default`, `new` or `legacy`; Seed an integer or `none`;
+    Overrides `[[Key, Value], ...]`; World `fresh` or `continue`;
+    TimeLimit seconds or `none`. Out is
+    `[ok, Task, Variant, Success, Reason, SimTime, Peak, Depth, Steps]`
+    (Steps `[[Process, Final, T0, T1], ...]`, texts) or
+    `[error, Kind, Key, Value, Message]`, Kind `unknown_key` or
+    `bad_value`.
+  - scenario_values(-Pairs): `[[Key, Value], ...]`, every parameter.
+  - set_scenario(+Key, +Value, -Status): `[ok]` or `[Kind, Message]`.
+  - reset_world: a fresh world from the current scenario.
+  - world_state(-Pairs): `[[Key, Value], ...]` of the live world.
+  - halt_hook: release the simulator before the process halts.
+*/
+
+:- use_module(library(error)).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(crs).
+
+:- multifile prolog:error_message//1.
+
+prolog:error_message(python_exception(_Id, Class, Message)) -->
+    (   { Message == '' ; Message == "" }
+    ->  [ 'Python ~w'-[Class] ]
+    ;   [ 'Python ~w: ~w'-[Class, Message] ]
+    ).
+
+:- at_halt(crs_repl:halt_cleanup).
+
+                 /*******************************
+                 *              RUN             *
+                 *******************************/
+
+%!  run(+Task, -Result) is det.
+%
+%   Run Task on the simulated arm in a fresh world built from the current
+%   scenario, with the session's automaton variant. Same as
+%   run(Task, Result, []).
+
+run(Task, Result) :-
+    run(Task, Result, []).
+
+%!  run(+Task, -Result, +Options) is det.
+%
+%   Run Task (a process term: `peg_in_hole`, `touch(d2)`, a task of a
+%   consulted file) and unify Result with the dict
+%
+%       result{task:Task, fsa:Variant, success:Bool, reason:Reason,
+%              sim_time_s:S, peak_force_n:F, insertion_depth_mm:D,
+%              steps:[step(Process, Final, T0, T1), ...]}
+%
+%   success is judged from the world's ground truth; Reason is `success`,
+%   `inserted` or why it failed (`skill_failed(Skill, Why)`,
+%   `timeout(Process)`, `force_limit`...); Final is the Out message of a
+%   step, `[Dir-[F,P], ...]`, or why it ended. Times are the world's
+%   clock in s, forces N, depth mm. A task that runs and fails is not an
+%   error. Options:
+%
+%     - fsa(+Variant): `new` (the paper's automata) or `legacy`.
+%     - seed(+N): the seed of every random draw of this run.
+%     - set(+Key, +Value): a scenario parameter for this run only.
+%     - world(+Mode): `fresh` (default) builds a new world; `continue`
+%       runs in the live world as the previous run left it.
+%     - time_limit(+Seconds): time limit of the whole task.
+%
+%   @error existence_error(skill, S) for an unknown skill
+%   @error domain_error(run_option, O) for an unknown or bad option
+%   @error existence_error(scenario_parameter, K) for set/2 of an unknown key
+%   @error domain_error(scenario_value(K), V) for a bad value
+
+run(Task, Result, Options) :-
+    must_be(callable, Task),
+    must_be(ground, Task),
+    must_be(list, Options),
+    run_options(Options, Variant, Seed, Overrides, World, Limit),
+    task_text(Task, Text),
+    crs_repl_backend:run(Text, Variant, Seed, Overrides, World, Limit, Out),
+    run_result(Out, Result).
+
+%!  task_text(+Task, -Text) is det.
+%
+%   Text of Task with default directions, after checking that Task
+%   reduces against the skill base.
+
+task_text(Task, Text) :-
+    term_string(Task, Text0),
+    crs_parse_process(Text0, Process),
+    reduce(Process, _),
+    with_output_to(string(Text),
+                   write_term(Process, [quoted(true), module(crs)])).
+
+%!  run_options(+Options, -Variant, -Seed, -Overrides, -World, -Limit) is det.
+
+run_options(Options, Variant, Seed, Overrides, World, Limit) :-
+    foldl(run_option, Options,
+          opts(default, none, [], fresh, none),
+          opts(Variant, Seed, Overrides0, World, Limit)),
+    reverse(Overrides0, Overrides),
+    (   World == continue,
+        ( Seed \== none ; Overrides \== [] )
+    ->  domain_error(run_options, Options)
+    ;   true
+    ).
+
+run_option(Option, Opts0, Opts) :-
+    (   var(Option)
+    ->  instantiation_error(Option)
+    ;   run_option_(Option, Opts0, Opts0, Opts)
+    ->  true
+    ;   domain_error(run_option, Option)
+    ).
+
+run_option_(fsa(V), _, opts(_, S, O, W, L), opts(V, S, O, W, L)) :-
+    memberchk(V, [new, legacy]).
+run_option_(seed(N), _, opts(V, _, O, W, L), opts(V, N, O, W, L)) :-
+    integer(N),
+    N >= 0.
+run_option_(set(K, X), _, opts(V, S, O, W, L), opts(V, S, [[K, X]|O], W, L)) :-
+    atom(K),
+    ground(X).
+run_option_(world(W), _, opts(V, S, O, _, L), opts(V, S, O, W, L)) :-
+    memberchk(W, [fresh, continue]).
+run_option_(time_limit(T), _, opts(V, S, O, W, _), opts(V, S, O, W, T)) :-
+    number(T),
+    T > 0.
+
+%!  run_result(+Out, -Result) is det.
+%
+%   The result dict from the backend's flat answer, or the error it
+%   names thrown as an ISO error term.
+
+run_result([ok, TaskText, Variant, Success, Reason, Time, Peak, Depth, Steps],
+           Result) :-
+    !,
+    text_value(TaskText, Task),
+    text_value(Reason, ReasonTerm),
+    maplist(step_term, Steps, StepTerms),
+    Result = result{task: Task, fsa: Variant, success: Success,
+                    reason: ReasonTerm, sim_time_s: Time,
+                    peak_force_n: Peak, insertion_depth_mm: Depth,
+                    steps: StepTerms}.
+run_result([error, Kind, Key, Value, Message], _) :-
+    !,
+    input_error(Kind, Key, Message, run/3, Value).
+run_result(Out, _) :-
+    domain_error(backend_answer, Out).
+
+step_term([Process, Final, T0, T1], step(P, F, T0, T1)) :-
+    text_value(Process, P),
+    text_value(Final, F).
+
+%!  text_value(+Text, -Term) is det.
+%
+%   Term read from Text with the operators of the skill language; the
+%   empty text is `[]`, a text that does not parse stays an atom.
+
+text_value(Text, Term) :-
+    (   Text == ''
+    ->  Term = []
+    ;   Text == ""
+    ->  Term = []
+    ;   catch(term_string(Term0, Text, [module(crs)]), _, fail),
+        ground(Term0)
+    ->  Term = Term0
+    ;   atom_string(Term, Text)
+    ).
+
+                 /*******************************
+                 *      SCENARIO AND WORLD      *
+                 *******************************/
+
+%!  scenario(?Key, ?Value) is nondet.
+%
+%   Value is the current value of scenario parameter Key (numbers, a
+%   list of three for vectors). Enumerates every parameter when Key is
+%   unbound.
+%
+%   @error existence_error(scenario_parameter, Key) for an unknown key
+
+scenario(Key, Value) :-
+    crs_repl_backend:scenario_values(Pairs),
+    (   var(Key)
+    ->  member([Key, Value], Pairs)
+    ;   must_be(atom, Key),
+        (   memberchk([Key, Value0], Pairs)
+        ->  Value = Value0
+        ;   pairs_keys_list(Pairs, Keys),
+            atomic_list_concat(Keys, ', ', Known),
+            format(string(Msg), "known: ~w", [Known]),
+            throw(error(existence_error(scenario_parameter, Key),
+                        context(scenario/2, Msg)))
+        )
+    ).
+
+pairs_keys_list(Pairs, Keys) :-
+    findall(K, member([K, _], Pairs), Keys).
+
+%!  set_scenario(+Key, +Value) is det.
+%
+%   Set scenario parameter Key for the runs that follow (validated by
+%   `crs_py.scenario.Scenario`; units as in the key's name, e.g.
+%   `set_scenario(fixture_rpy_deg, [0, 30, 0])`). The live world keeps
+%   its scenario until reset_world/0 or the next fresh run.
+%
+%   @error existence_error(scenario_parameter, Key) for an unknown key
+%   @error domain_error(scenario_value(Key), Value) for a bad value
+
+set_scenario(Key, Value) :-
+    must_be(atom, Key),
+    must_be(ground, Value),
+    crs_repl_backend:set_scenario(Key, Value, Status),
+    (   Status = [ok]
+    ->  true
+    ;   Status = [Kind, Message]
+    ->  input_error(Kind, Key, Message, set_scenario/2, Value)
+    ;   domain_error(backend_answer, Status)
+    ).
+
+%!  input_error(+Kind, +Key, +Message, +Context, +Value)
+%
+%   Throw the ISO error of a bad scenario key or value.
+
+input_error(unknown_key, Key, Message, Context, _) :-
+    !,
+    throw(error(existence_error(scenario_parameter, Key),
+                context(Context, Message))).
+input_error(_, Key, Message, Context, Value) :-
+    throw(error(domain_error(scenario_value(Key), Value),
+                context(Context, Message))).
+
+%!  reset_world is det.
+%
+%   Close the live world and build a fresh one from the current scenario
+%   (the robot back at the approach point, simulated time 0).
+
+reset_world :-
+    crs_repl_backend:reset_world.
+
+%!  world_state(-State) is det.
+%
+%   State of the live world (built from the current scenario if there is
+%   none yet), ground truth: world{sim_time_s, tool_p_T_mm (shaft-bottom
+%   centre in the real hole frame, mm), insertion_depth_mm, inserted,
+%   seed}.
+
+world_state(State) :-
+    crs_repl_backend:world_state(Pairs),
+    findall(K-V, member([K, V], Pairs), KVs),
+    dict_pairs(State, world, KVs).
+
+%!  halt_cleanup is det.
+%
+%   at_halt/1 hook: let the backend release the simulator. Does nothing
+%   when no backend is registered.
+
+halt_cleanup :-
+    catch(crs_repl_backend:halt_hook, _, true).
+
+                 /*******************************
+                 *             HELP             *
+                 *******************************/
+
+%!  crs_help is det.
+%
+%   Print the REPL's predicates on the current output.
+
+crs_help :-
+    forall(help_line(Line), format("~w~n", [Line])).
+
+help_line('crs REPL: the skill language (module crs) with a simulated work cell.').
+help_line('  run(+Task, -Result)              run Task in a fresh world').
+help_line('  run(+Task, -Result, +Options)    fsa(new|legacy), seed(N), set(Key,Value),').
+help_line('                                   world(fresh|continue), time_limit(S)').
+help_line('  reduce(+Task, -Tree)             the reduction tree of Task').
+help_line('  reset_world                      a fresh world, same scenario').
+help_line('  scenario(?Key, ?Value)           the scenario parameters').
+help_line('  set_scenario(+Key, +Value)       change one for the runs that follow').
+help_line('  world_state(-State)              the live world (ground truth)').
+help_line('  [my_skills].  or  consult(File)  load skills written in a file').
+help_line('  Ctrl-D or halt.                  leave').
