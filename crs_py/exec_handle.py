@@ -1,8 +1,21 @@
 """One execution of a task in the Prolog executor, seen from Python.
 
-The executor's state lives in Prolog (``prolog/executor.pl``, kept by handle
-in ``prolog/crs.pl``); Python passes an integer handle and flat lists across
-the bridge, once per control tick. :class:`TickInfo` is what comes back.
+The executor's state lives in Prolog (``prolog/executor.pl``, kept per
+execution id in a global variable by the real-time API of ``prolog/crs.pl``).
+One control tick is ONE bridge call, ``crs_exec_step(+Id, +InputCode, -Reply)``,
+with two integers in and, on most ticks, one integer out:
+
+* the qualitative inputs are packed into one integer (:func:`input_code`,
+  the same packing as ``crs_input_code/4``), because every list cell and
+  atom the bridge converts costs 1-3 us;
+* the reply is the tick number alone when only the tick changed, else one
+  atom of sections (separated by ``\x1e``, fields by ``\x1f``) carrying
+  only what changed: ``w`` skill/phase/active, ``s`` states, ``c`` commands,
+  ``o`` outputs alone, ``e`` events. The handle keeps the last
+  :class:`TickInfo` and applies the changes to it.
+
+Measured costs and the alternatives that were tried are in
+``docs/performance.md``. :class:`TickInfo` is what every call returns.
 """
 
 from __future__ import annotations
@@ -12,8 +25,23 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from crs_py.errors import CrsError
+from crs_py.errors import CrsError, ParameterError
 from crs_py.session import Session
+
+#: Section and field separators of the replies of ``crs_exec_step/3`` and
+#: ``crs_exec_view/2`` (ASCII record and unit separators; never in writeq text).
+SECTION_SEP = "\x1e"
+FIELD_SEP = "\x1f"
+
+_DIR_CODES = {"d1": 0, "d2": 1, "d3": 2}
+_QUAL_CODES = {"less": 0, "suit": 1, "more": 2}
+#: (direction, force input, position input) -> 5-bit digit of crs_input_code/4.
+_DIGITS = {
+    (d, f, p): 1 + 9 * dc + 3 * fc + pc
+    for d, dc in _DIR_CODES.items()
+    for f, fc in _QUAL_CODES.items()
+    for p, pc in _QUAL_CODES.items()
+}
 
 
 @dataclass(frozen=True)
@@ -46,6 +74,10 @@ class TickInfo:
         commands: Per direction of the active stage, its :class:`DirCommand`.
         active: The directions whose inputs the next tick needs, in order.
         events: Events of this tick (Prolog term texts), oldest first.
+
+    Consecutive TickInfo objects of one :class:`ExecHandle` share the
+    ``states`` and ``commands`` dicts while they do not change (so ``is``
+    tells a consumer that nothing changed); treat them as read-only.
     """
 
     tick: int
@@ -79,6 +111,100 @@ class TickInfo:
         )
 
 
+def input_code(dirs: Sequence[str], force_in: Sequence[str], pos_in: Sequence[str]) -> int:
+    """Pack one tick's qualitative inputs into the integer of ``crs_input_code/4``.
+
+    Direction ``k`` of the lists (from 0) is the 5-bit digit
+    ``1 + 9*D + 3*F + P`` at bit ``5*k``: D is 0, 1, 2 for d1, d2, d3 and F, P
+    are 0, 1, 2 for less, suit, more. No direction packs to 0.
+
+    Raises:
+        ParameterError: The lists differ in length, or hold an unknown
+            direction or qualitative value (named in the message).
+    """
+    n = len(dirs)
+    if len(force_in) != n or len(pos_in) != n:
+        raise ParameterError(
+            "inputs", f"{n} directions but {len(force_in)} force and {len(pos_in)} position inputs"
+        )
+    code = 0
+    shift = 0
+    digits = _DIGITS
+    for key in zip(dirs, force_in, pos_in):
+        digit = digits.get(key)
+        if digit is None:
+            d, f, p = key
+            if d not in _DIR_CODES:
+                raise ParameterError("dirs", f"{d!r} is not a direction (d1, d2, d3)")
+            bad, name = (f, "force_in") if f not in _QUAL_CODES else (p, "pos_in")
+            raise ParameterError(name, f"{bad!r} for {d} is not one of more, suit, less")
+        code |= digit << shift
+        shift += 5
+    return code
+
+
+def apply_reply(prev: TickInfo | None, reply: str) -> TickInfo:
+    """Apply a section reply of ``crs_exec_step/3`` (or ``crs_exec_view/2``) to ``prev``.
+
+    Args:
+        prev: The view before the tick; ``None`` for a full view.
+        reply: The reply atom's text (see the module docstring).
+
+    Raises:
+        CrsError: A section the handle does not know, or an ``o`` section
+            without the commands it updates (a protocol error).
+    """
+    sections = reply.split(SECTION_SEP)
+    head = sections[0].split(FIELD_SEP)
+    if len(head) != 3:
+        raise CrsError(f"bad reply head from crs_exec_step: {sections[0]!r}")
+    if prev is None:
+        skill, phase = "", ""
+        states: dict[str, str] = {}
+        commands: dict[str, DirCommand] = {}
+        active: tuple[str, ...] = ()
+    else:
+        skill, phase, states = prev.skill, prev.phase, prev.states
+        commands, active = prev.commands, prev.active
+    events: tuple[str, ...] = ()
+    for section in sections[1:]:
+        f = section.split(FIELD_SEP)
+        tag = f[0]
+        if tag == "s":
+            states = dict(sorted(zip(f[1::2], f[2::2])))
+        elif tag == "o":
+            old = commands
+            try:
+                commands = {
+                    d: DirCommand(old[d].mode, out, old[d].range) for d, out in zip(f[1::2], f[2::2])
+                }
+            except KeyError as exc:
+                raise CrsError(f"crs_exec_step sent an output for {exc} without its command") from None
+        elif tag == "c":
+            commands = {
+                f[i]: DirCommand(f[i + 1], f[i + 2],
+                                 (float(f[i + 3]), float(f[i + 4]), float(f[i + 5]), float(f[i + 6])))
+                for i in range(1, len(f), 7)
+            }
+        elif tag == "w":
+            skill, phase, active = f[1], f[2], tuple(f[3:])
+        elif tag == "e":
+            events = tuple(f[1:])
+        else:
+            raise CrsError(f"unknown section {tag!r} in a reply of crs_exec_step")
+    return TickInfo(
+        tick=int(head[0]),
+        status=head[1],
+        reason=head[2] or None,
+        skill=skill,
+        phase=phase,
+        states=states,
+        commands=commands,
+        active=active,
+        events=events,
+    )
+
+
 class ExecHandle:
     """A task started in the Prolog executor; step it with :meth:`tick`.
 
@@ -99,36 +225,60 @@ class ExecHandle:
 
     def __init__(self, session: Session, task: str, variant: str = "new") -> None:
         self._session = session
-        out = session.call("crs", "crs_exec_start", [task, variant], 1)
-        if out is None:
-            raise CrsError(f"crs_exec_start failed for {task}")
-        self._id = out[0]
+        out = session.call("crs", "crs_exec_open", [task, variant], 1)
+        if out is None or not isinstance(out[0], int):
+            raise CrsError(f"crs_exec_open failed for {task}")
+        self._id: int = out[0]
         self._open = True
+        self._last = self.info()
+
+    @property
+    def id(self) -> int:
+        """The execution's id in Prolog (``crs_exec_view(Id, Text)`` shows it)."""
+        return self._id
 
     def info(self) -> TickInfo:
-        """The executor's current view (no step)."""
-        out = self._session.call("crs", "crs_exec_info_json", [self._id], 1)
+        """The executor's current view (no step), all of it fetched from Prolog."""
+        out = self._session.call("crs", "crs_exec_view", [self._id], 1)
         if out is None or not isinstance(out[0], str):
-            raise CrsError("crs_exec_info_json failed")
-        return TickInfo.from_json(out[0])
+            raise CrsError("crs_exec_view failed")
+        self._last = apply_reply(None, out[0])
+        return self._last
 
     def tick(self, dirs: Sequence[str], force_in: Sequence[str], pos_in: Sequence[str]) -> TickInfo:
         """Step every live automaton once with this tick's qualitative inputs.
+
+        One bridge call (``crs_exec_step/3``). A finished execution stays
+        as it is (its tick does not advance).
 
         Args:
             dirs: The directions given, normally :attr:`TickInfo.active`.
             force_in: Per direction, the force input (more/suit/less).
             pos_in: Per direction, the position input (more/suit/less).
+
+        Raises:
+            ParameterError: An unknown direction or value, or lists of
+                different lengths (before anything reaches Prolog).
+            PrologError: From the executor, e.g. ``existence_error(input, D)``
+                when a direction the stage steps is not given.
         """
-        out = self._session.call(
-            "crs", "crs_exec_tick", [self._id, list(dirs), list(force_in), list(pos_in)], 1
-        )
-        if out is None or not isinstance(out[0], str):
-            raise CrsError("crs_exec_tick failed")
-        return TickInfo.from_json(out[0])
+        out = self._session.call("crs", "crs_exec_step", [self._id, input_code(dirs, force_in, pos_in)], 1)
+        if out is None:
+            raise CrsError("crs_exec_step failed")
+        reply = out[0]
+        last = self._last
+        if type(reply) is int:
+            info = TickInfo(reply, last.status, last.reason, last.skill, last.phase,
+                            last.states, last.commands, last.active, ())
+        elif isinstance(reply, str):
+            info = apply_reply(last, reply)
+        else:
+            raise CrsError(f"crs_exec_step returned {reply!r}")
+        self._last = info
+        return info
 
     def close(self) -> None:
         """Forget the execution in Prolog; idempotent."""
         if self._open:
             self._open = False
-            self._session.call("crs", "crs_exec_stop", [self._id], 0)
+            self._session.call("crs", "crs_exec_close", [self._id], 0)

@@ -11,6 +11,11 @@
             crs_exec_tick/5,
             crs_exec_info_json/2,
             crs_exec_stop/1,
+            crs_exec_open/3,
+            crs_exec_step/3,
+            crs_exec_view/2,
+            crs_exec_close/1,
+            crs_input_code/4,
             crs_parse_process/2,
             reduce/2,
             dry_run/4,
@@ -456,6 +461,307 @@ status_parts(running, running, null).
 status_parts(done(success), success, null).
 status_parts(done(fail(R)), fail, RT) :-
     term_text(R, RT).
+
+                 /*******************************
+                 *      REAL-TIME EXECUTION     *
+                 *******************************/
+
+/*  The per-tick API of the scheduler (docs/performance.md). One call per
+    control tick, crs_exec_step/3, with one integer in and, on most ticks,
+    one integer out: a bridge round trip costs about 5 us, but every list
+    cell and atom converted by the bridge costs 1-3 us more, and writing
+    the JSON of crs_exec_tick/5 costs about 55 us. So:
+
+      - Inputs are packed into one integer (crs_input_code/4).
+      - The reply is the tick number (an integer) when nothing but the
+        tick changed; else one atom of sections that carry only what
+        changed (crs_exec_view/2 gives all of them).
+      - The execution state lives in a global variable (one per Id, of
+        this thread) and is updated in place with nb_setarg/3 on the
+        arguments that changed, so the skill's stages, goal and pending
+        skills are not copied every tick (assert/retract or nb_setval
+        would copy the whole term).
+
+    Reply format: sections separated by the character 0x1E (record
+    separator), the fields of a section by 0x1F (unit separator); writeq
+    text never holds either, so no escaping is needed.
+
+      Tick US Status US Reason            always first; Reason '' unless fail
+      w US Skill US Phase {US Dir}        where: skill, phase, active dirs
+      s {US Dir US State}                 product state per direction
+      c {US Dir US Mode US Output US PLo US PHi US FLo US FHi}
+      o {US Dir US Output}                outputs alone (same mode, range)
+      e {US Event}                        events of this tick
+
+    A section is present when its content changed in this tick: w, s and
+    c when the skill or the phase changed, s and o when only a state did,
+    e when there are events. Texts are those of crs_exec_info_json/2;
+    commands and outputs list the directions of the active stage.
+*/
+
+%!  crs_exec_open(+TaskText, +Variant, -Id) is det.
+%
+%   Start TaskText (see crs_parse_process/2) for the real-time API; Id
+%   (a positive integer) names the execution for crs_exec_step/3,
+%   crs_exec_view/2 and crs_exec_close/1. The state is kept in a global
+%   variable of the calling thread.
+%
+%   @error domain_error(fsa_variant, Variant)
+%   @error existence_error(skill, S) for an unknown task
+
+crs_exec_open(TaskText, Variant, Id) :-
+    must_be(atom, Variant),
+    crs_parse_process(TaskText, Task),
+    exec_start(Task, Variant, Exec),
+    flag(crs_rt_exec_id, N, N + 1),
+    Id is N + 1,
+    rt_key(Id, Key),
+    nb_setval(Key, Exec).
+
+%!  crs_exec_step(+Id, +InputCode, -Reply) is det.
+%
+%   One control tick of execution Id. InputCode packs the qualitative
+%   inputs of the directions given (crs_input_code/4). Reply is the tick
+%   number (an integer) if only the tick changed, else the atom of
+%   sections described above. A finished execution stays as it is and
+%   the reply is its tick.
+%
+%   @error existence_error(execution, Id)
+%   @error domain_error(input_code, InputCode)
+%   @error existence_error(input, Dir) for a direction the stage needs
+%          but InputCode lacks
+
+crs_exec_step(Id, InputCode, Reply) :-
+    rt_exec(Id, Exec0),
+    decode_inputs(InputCode, InputCode, Inputs),
+    exec_tick(Exec0, Inputs, Exec, Commands, _),
+    step_reply(Exec0, Exec, Commands, Reply),
+    rt_update(Exec0, Exec).
+
+%!  crs_exec_view(+Id, -Text) is det.
+%
+%   Every section of execution Id (the events are those of the last
+%   tick, or of the start).
+%
+%   @error existence_error(execution, Id)
+
+crs_exec_view(Id, Text) :-
+    rt_exec(Id, Exec),
+    view_sections(Exec, Sections),
+    atomic_list_concat(Sections, '\x1e\', Text).
+
+%!  crs_exec_close(+Id) is det.
+%
+%   Forget execution Id; closing an unknown or closed Id does nothing.
+
+crs_exec_close(Id) :-
+    must_be(integer, Id),
+    rt_key(Id, Key),
+    (   nb_current(Key, _)
+    ->  nb_delete(Key)
+    ;   true
+    ).
+
+%!  crs_input_code(+Dirs, +ForceIns, +PosIns, -Code) is det.
+%!  crs_input_code(-Dirs, -ForceIns, -PosIns, +Code) is det.
+%
+%   Pack (or unpack) qualitative inputs: direction K (from 0) of the
+%   lists gives the 5-bit digit `1 + 9*D + 3*F + P` at bit 5K, with D
+%   0-2 for d1-d3 and F, P 0-2 for less, suit, more; Code is 0 for no
+%   direction.
+%
+%   @error domain_error(direction, D), domain_error(qualitative_value, V)
+%   @error domain_error(input_code, Code)
+
+crs_input_code(Dirs, ForceIns, PosIns, Code) :-
+    (   integer(Code)
+    ->  decode_inputs(Code, Code, Inputs),
+        maplist(input_parts, Inputs, Dirs, ForceIns, PosIns)
+    ;   must_be(list, Dirs),
+        must_be(list, ForceIns),
+        must_be(list, PosIns),
+        foldl(encode_input, Dirs, ForceIns, PosIns, 0-0, Code-_)
+    ).
+
+input_parts(D-in(F, P), D, F, P).
+
+encode_input(D, F, P, Code0-Shift0, Code-Shift) :-
+    (   dir_code(D, DI) -> true ; domain_error(direction, D) ),
+    (   qual_code(F, FI) -> true ; domain_error(qualitative_value, F) ),
+    (   qual_code(P, PI) -> true ; domain_error(qualitative_value, P) ),
+    Code is Code0 + (1 + 9*DI + 3*FI + PI) << Shift0,
+    Shift is Shift0 + 5.
+
+decode_inputs(0, _, Inputs) :-
+    !,
+    Inputs = [].
+decode_inputs(Code, Whole, [D-in(F, P)|Inputs]) :-
+    (   integer(Code),
+        Code > 0,
+        Digit is Code /\ 31,
+        input_digit(Digit, D, F, P)
+    ->  true
+    ;   must_be(integer, Whole),
+        domain_error(input_code, Whole)
+    ),
+    Rest is Code >> 5,
+    decode_inputs(Rest, Whole, Inputs).
+
+dir_code(d1, 0).
+dir_code(d2, 1).
+dir_code(d3, 2).
+
+qual_code(less, 0).
+qual_code(suit, 1).
+qual_code(more, 2).
+
+%   input_digit(?Digit, ?Dir, ?ForceIn, ?PosIn): the 27 digits of
+%   crs_input_code/4 as facts (first-argument indexed), made at load time.
+
+term_expansion(input_digit_table, Facts) :-
+    findall(input_digit(Digit, D, F, P),
+            ( dir_code(D, DI),
+              qual_code(F, FI),
+              qual_code(P, PI),
+              Digit is 1 + 9*DI + 3*FI + PI
+            ),
+            Facts).
+
+input_digit_table.
+
+rt_key(Id, Key) :-
+    atom_concat(crs_rt_exec_, Id, Key).
+
+rt_exec(Id, Exec) :-
+    must_be(integer, Id),
+    rt_key(Id, Key),
+    (   nb_current(Key, Exec)
+    ->  true
+    ;   existence_error(execution, Id)
+    ).
+
+%   rt_update(!Stored, +Exec): make the stored exec/8 term equal to Exec
+%   by nb_setarg/3 on the arguments (and the arguments of cur/7) that are
+%   not the very same term. Exec was built by exec_tick/5 from Stored, so
+%   what did not change is shared and is not copied.
+
+rt_update(Stored, Exec) :-
+    (   same_term(Stored, Exec)
+    ->  true
+    ;   arg(4, Stored, Cur0),
+        arg(4, Exec, Cur),
+        Cur0 = cur(_, _, _, _, _, _, _),
+        Cur = cur(_, _, _, _, _, _, _)
+    ->  rt_patch_args([1, 2, 3, 5, 6, 7, 8], Stored, Exec),
+        (   same_term(Cur0, Cur)
+        ->  true
+        ;   rt_patch_args([1, 2, 3, 4, 5, 6, 7], Cur0, Cur)
+        )
+    ;   rt_patch_args([1, 2, 3, 4, 5, 6, 7, 8], Stored, Exec)
+    ).
+
+rt_patch_args([], _, _).
+rt_patch_args([I|Is], Stored, New) :-
+    arg(I, Stored, A0),
+    arg(I, New, A),
+    (   same_term(A0, A)
+    ->  true
+    ;   nb_setarg(I, Stored, A)
+    ),
+    rt_patch_args(Is, Stored, New).
+
+%   step_reply(+Exec0, +Exec, +Commands, -Reply): the tick number, or the
+%   sections of what changed from Exec0 to Exec. Within one phase of one
+%   skill a command's mode and range stay, so a change of state sends the
+%   outputs alone (section o); a new phase sends the commands whole.
+
+step_reply(Exec0, Exec, Commands, Reply) :-
+    Exec0 = exec(_, _, _, Cur0, _, _, _, Status0),
+    Exec = exec(_, _, _, Cur, Tick, _, TEvs, Status),
+    cur_view(Cur0, Where0, States0),
+    cur_view(Cur, Where, States),
+    (   (   same_term(Exec0, Exec)          % finished: nothing happens
+        ;   TEvs == [],
+            Status0 == Status,
+            Where0 == Where,
+            States0 == States
+        )
+    ->  Reply = Tick
+    ;   head_section(Exec, Head),
+        (   Where0 == Where
+        ->  (   States0 == States
+            ->  Sections1 = Sections2
+            ;   states_section(Exec, S),
+                outputs_section(Commands, O),
+                Sections1 = [S, O|Sections2]
+            )
+        ;   where_section(Exec, W),
+            states_section(Exec, S),
+            commands_section(Commands, C),
+            Sections1 = [W, S, C|Sections2]
+        ),
+        (   TEvs == []
+        ->  Sections2 = []
+        ;   events_section(Exec, E),
+            Sections2 = [E]
+        ),
+        atomic_list_concat([Head|Sections1], '\x1e\', Reply)
+    ).
+
+cur_view(cur(Skill, _, _, _, Phase, States, _), Skill-Phase, States) :-
+    !.
+cur_view(Cur, Cur, []).
+
+view_sections(Exec, [Head, W, S, C, E]) :-
+    head_section(Exec, Head),
+    where_section(Exec, W),
+    states_section(Exec, S),
+    exec_commands(Exec, Commands),
+    commands_section(Commands, C),
+    events_section(Exec, E).
+
+head_section(Exec, Head) :-
+    Exec = exec(_, _, _, _, Tick, _, _, Status),
+    status_parts(Status, ST, Reason0),
+    (   Reason0 == null
+    ->  Reason = ''
+    ;   Reason = Reason0
+    ),
+    atomic_list_concat([Tick, ST, Reason], '\x1f\', Head).
+
+where_section(Exec, Section) :-
+    exec_where(Exec, Skill, Phase),
+    exec_active(Exec, Active),
+    term_text(Skill, SkT),
+    phase_text(Phase, PT),
+    pairs_keys(Active, Dirs),
+    atomic_list_concat([w, SkT, PT|Dirs], '\x1f\', Section).
+
+states_section(Exec, Section) :-
+    exec_states(Exec, States),
+    foldl(state_fields, States, Fields, []),
+    atomic_list_concat([s|Fields], '\x1f\', Section).
+
+state_fields(D-S, [D, T|Fs], Fs) :-
+    state_text(S, T).
+
+commands_section(Commands, Section) :-
+    foldl(command_fields, Commands, Fields, []),
+    atomic_list_concat([c|Fields], '\x1f\', Section).
+
+outputs_section(Commands, Section) :-
+    foldl(output_fields, Commands, Fields, []),
+    atomic_list_concat([o|Fields], '\x1f\', Section).
+
+output_fields(D-cmd(_, O, _), [D, O|Fs], Fs).
+
+command_fields(D-cmd(M, O, range(PLo, PHi, FLo, FHi)),
+               [D, M, O, PLo, PHi, FLo, FHi|Fs], Fs).
+
+events_section(Exec, Section) :-
+    exec_tick_events(Exec, Evs),
+    maplist(event_text, Evs, Texts),
+    atomic_list_concat([e|Texts], '\x1f\', Section).
 
                  /*******************************
                  *        KNOWLEDGE BASE        *

@@ -116,4 +116,116 @@ test(override_reaches_exec_ranges) :-
     kb_reset,
     assertion(FLo-FHi == 2.0-7.0).
 
+
+                 /*******************************
+                 *     REAL-TIME EXECUTION API  *
+                 *******************************/
+
+sections(Atom, Sections) :-
+    split_string(Atom, "\x1e\", "", Parts),
+    maplist(fields, Parts, Sections).
+
+fields(Part, Fields) :-
+    split_string(Part, "\x1f\", "", Fields).
+
+section(Tag, Sections, Fields) :-
+    memberchk([Tag|Fields], Sections).
+
+test(input_code_roundtrip) :-
+    crs_input_code([d1, d2, d3], [less, suit, more], [more, less, suit], Code),
+    assertion(Code =:= 3 + (1+9+3) << 5 + (1+18+6+1) << 10),
+    crs_input_code(Ds, Fs, Ps, Code),
+    assertion(Ds-Fs-Ps == [d1,d2,d3]-[less,suit,more]-[more,less,suit]),
+    crs_input_code([], [], [], Zero),
+    assertion(Zero == 0).
+
+test(input_code_bad_value, [error(domain_error(qualitative_value, lots))]) :-
+    crs_input_code([d1], [lots], [suit], _).
+
+test(input_code_bad_direction, [error(domain_error(direction, d4))]) :-
+    crs_input_code([d4], [suit], [suit], _).
+
+test(input_code_bad_code, [error(domain_error(input_code, 28))]) :-
+    crs_input_code(_, _, _, 28).
+
+test(exec_view_sections) :-
+    crs_exec_open(peg_in_hole, new, Id),
+    crs_exec_view(Id, V),
+    crs_exec_close(Id),
+    sections(V, Ss),
+    Ss = [["0", "running", ""]|_],
+    assertion(section("w", Ss, ["touch(d2)", "approach_to(d2)", "d2"])),
+    assertion(section("s", Ss, ["d2", "[msl,msl]"])),
+    section("c", Ss, ["d2", "position", "hold", PLo, _, _, _]),
+    number_string(N, PLo),
+    assertion(float(N)),
+    section("e", Ss, Evs),
+    assertion(Evs == ["skill_start(touch(d2))", "stage_start(approach_to(d2))"]).
+
+test(exec_step_reply_only_what_changed) :-
+    crs_exec_open('touch(d2)', new, Id),
+    crs_input_code([d2], [less], [more], C),
+    crs_exec_step(Id, C, R1),
+    sections(R1, S1),
+    assertion(S1 = [["1", "running", ""], ["s", "d2", "[l,m]"], ["o", "d2", "down"]]),
+    crs_exec_step(Id, C, R2),
+    assertion(R2 == 2),
+    crs_input_code([d2], [less], [suit], C2),
+    crs_exec_step(Id, C2, R3),
+    sections(R3, S3),
+    assertion(S3 = [["3", "running", ""], ["s", "d2", "[msl,msl]"], ["o", "d2", "hold"]]),
+    crs_exec_step(Id, C2, R4),
+    sections(R4, S4),
+    assertion(section("w", S4, ["touch(d2)", "touch_to(d2)", "d2"])),
+    assertion(section("c", S4, ["d2", "force", _, _, _, _, _])),
+    section("e", S4, [E|_]),
+    assertion(sub_string(E, 0, _, _, "switch(approach_to(d2),touch_to(d2)")),
+    crs_input_code([d2], [suit], [suit], C3),
+    crs_exec_step(Id, C3, _),
+    crs_exec_step(Id, C3, R6),
+    sections(R6, S6),
+    assertion(S6 = [["6", "success", ""], ["w", "none", "none"], ["s"], ["c"], ["e"|_]]),
+    crs_exec_step(Id, C3, R7),
+    assertion(R7 == 6),
+    crs_exec_close(Id),
+    crs_exec_close(Id).
+
+test(exec_step_state_equals_exec_tick) :-
+    % The in-place update of the stored state gives what exec_tick/5 gives.
+    crs_exec_open(peg_in_hole, new, Id),
+    exec_start(peg_in_hole, new, E0),
+    setrand(rand(7, 11, 13)),
+    numlist(1, 400, Ticks),
+    foldl(step_both(Id), Ticks, E0, _),
+    crs_exec_close(Id).
+
+step_both(Id, _, E0, E) :-
+    exec_active(E0, Active),
+    pairs_keys(Active, Ds),
+    maplist(random_in, Ds, Fs),
+    maplist(random_in, Ds, Ps),
+    maplist([D, F, P, D-in(F, P)]>>true, Ds, Fs, Ps, Inputs),
+    exec_tick(E0, Inputs, E, _, _),
+    crs_input_code(Ds, Fs, Ps, Code),
+    crs_exec_step(Id, Code, _),
+    crs:rt_exec(Id, Stored),
+    assertion(Stored =@= E).
+
+random_in(_, V) :-
+    random_member(V, [less, suit, suit, more]).
+
+test(exec_step_missing_direction, [error(existence_error(input, d2), _)]) :-
+    crs_exec_open(peg_in_hole, new, Id),
+    setup_call_cleanup(true, crs_exec_step(Id, 0, _), crs_exec_close(Id)).
+
+test(exec_step_unknown_id, [error(existence_error(execution, 123456))]) :-
+    crs_exec_step(123456, 0, _).
+
+test(exec_step_bad_code, [error(domain_error(input_code, -1))]) :-
+    crs_exec_open('touch(d2)', new, Id),
+    setup_call_cleanup(true, crs_exec_step(Id, -1, _), crs_exec_close(Id)).
+
+test(exec_open_bad_variant, [error(domain_error(fsa_variant, newer))]) :-
+    crs_exec_open(peg_in_hole, newer, _).
+
 :- end_tests(crs).
