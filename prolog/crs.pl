@@ -534,9 +534,52 @@ crs_exec_open(TaskText, Variant, Id) :-
 crs_exec_step(Id, InputCode, Reply) :-
     rt_exec(Id, Exec0),
     decode_inputs(InputCode, InputCode, Inputs),
-    exec_tick(Exec0, Inputs, Exec, Commands, _),
-    step_reply(Exec0, Exec, Commands, Reply),
-    rt_update(Exec0, Exec).
+    (   quiet_tick(Exec0, Inputs, Tick)
+    ->  Reply = Tick
+    ;   exec_tick(Exec0, Inputs, Exec, Commands, _),
+        step_reply(Exec0, Exec, Commands, Reply),
+        rt_update(Exec0, Exec)
+    ).
+
+%   quiet_tick(!Exec, +Inputs, -Tick) is semidet.
+%
+%   The tick of a running execution in which no direction's state
+%   changes, done in place: what exec_tick/5 gives then is Exec with the
+%   tick advanced, no tick events and the states list re-ordered as
+%   executor:step_dir/7 leaves it (each stepped direction moved to the
+%   front, in stage order), because the phase did not end before the tick
+%   (exec_tick/5 settles every phase that ends), so with the same states
+%   it does not end now. Fails, changing nothing, when a state would
+%   change or an input is missing; exec_tick/5 then does the tick (and
+%   raises the error). This skips most of exec_tick/5 on most ticks of a
+%   run (docs/performance.md); the plunit tests check that the stored
+%   state stays equal to exec_tick/5's.
+
+quiet_tick(Exec, Inputs, Tick) :-
+    Exec = exec(V, _, _, Cur, Tick0, _, TEvs, running),
+    Cur = cur(_, Stages, _, _, Phase, States0, _),
+    phase_dirs(Phase, Stages, Entries),
+    foldl(quiet_dir(V, Inputs), Entries, States0, States),
+    Tick is Tick0 + 1,
+    nb_setarg(5, Exec, Tick),
+    (   TEvs == []
+    ->  true
+    ;   nb_setarg(7, Exec, [])
+    ),
+    (   States == States0
+    ->  true
+    ;   nb_setarg(6, Cur, States)
+    ).
+
+phase_dirs(stage(K), Stages, Entries) :-
+    nth1(K, Stages, stage(_, Entries)).
+phase_dirs(adjust(_, Entry, _, _), _, [Entry]).
+
+quiet_dir(V, Inputs, D-cs(_, prims(Pos, Force), _, _, _, _), States0, [D-S|Rest]) :-
+    memberchk(D-In, Inputs),
+    selectchk(D-S0, States0, Rest),
+    cs_step(V, Pos, Force, S0, In, S, _),
+    S == S0.
 
 %!  crs_exec_view(+Id, -Text) is det.
 %
@@ -679,7 +722,7 @@ step_reply(Exec0, Exec, Commands, Reply) :-
     Exec0 = exec(_, _, _, Cur0, _, _, _, Status0),
     Exec = exec(_, _, _, Cur, Tick, _, TEvs, Status),
     cur_view(Cur0, Where0, States0),
-    cur_view(Cur, Where, States),
+    cur_view(Cur, Where, States),       % sorted: exec_tick/5 re-orders them
     (   (   same_term(Exec0, Exec)          % finished: nothing happens
         ;   TEvs == [],
             Status0 == Status,
@@ -708,8 +751,9 @@ step_reply(Exec0, Exec, Commands, Reply) :-
         atomic_list_concat([Head|Sections1], '\x1e\', Reply)
     ).
 
-cur_view(cur(Skill, _, _, _, Phase, States, _), Skill-Phase, States) :-
-    !.
+cur_view(cur(Skill, _, _, _, Phase, States0, _), Skill-Phase, States) :-
+    !,
+    msort(States0, States).
 cur_view(Cur, Cur, []).
 
 view_sections(Exec, [Head, W, S, C, E]) :-

@@ -190,29 +190,43 @@ test(exec_step_reply_only_what_changed) :-
     crs_exec_close(Id),
     crs_exec_close(Id).
 
-test(exec_step_state_equals_exec_tick) :-
-    % The in-place update of the stored state gives what exec_tick/5 gives.
-    crs_exec_open(peg_in_hole, new, Id),
-    exec_start(peg_in_hole, new, E0),
-    setrand(rand(7, 11, 13)),
-    numlist(1, 400, Ticks),
+test(exec_step_state_equals_exec_tick,
+     [forall(( member(Task, [peg_in_hole, 'fit(d1,d2)']),
+               member(V, [new, legacy]),
+               between(1, 20, Seed) ))]) :-
+    % The quiet tick and the in-place update of the stored state give
+    % what exec_tick/5 gives, term for term, on sticky random inputs.
+    crs_exec_open(Task, V, Id),
+    crs_parse_process(Task, T),
+    exec_start(T, V, E0),
+    setrand(rand(Seed, 11, 13)),
+    numlist(1, 300, Ticks),
+    nb_setval(crs_test_held, []),
     foldl(step_both(Id), Ticks, E0, _),
     crs_exec_close(Id).
 
 step_both(Id, _, E0, E) :-
     exec_active(E0, Active),
     pairs_keys(Active, Ds),
-    maplist(random_in, Ds, Fs),
-    maplist(random_in, Ds, Ps),
-    maplist([D, F, P, D-in(F, P)]>>true, Ds, Fs, Ps, Inputs),
+    maplist(held_in, Ds, Inputs),
+    maplist([D-in(F, P), D, F, P]>>true, Inputs, Ds, Fs, Ps),
     exec_tick(E0, Inputs, E, _, _),
     crs_input_code(Ds, Fs, Ps, Code),
     crs_exec_step(Id, Code, _),
     crs:rt_exec(Id, Stored),
     assertion(Stored =@= E).
 
-random_in(_, V) :-
-    random_member(V, [less, suit, suit, more]).
+held_in(D, D-In) :-
+    nb_getval(crs_test_held, Held0),
+    (   memberchk(D-In0, Held0),
+        random(X), X > 0.25
+    ->  In = In0
+    ;   random_member(F, [less, suit, suit, more]),
+        random_member(P, [less, suit, suit, more]),
+        In = in(F, P),
+        ( selectchk(D-_, Held0, Held1) -> true ; Held1 = Held0 ),
+        nb_setval(crs_test_held, [D-In|Held1])
+    ).
 
 test(exec_step_missing_direction, [error(existence_error(input, d2), _)]) :-
     crs_exec_open(peg_in_hole, new, Id),
