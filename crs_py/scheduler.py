@@ -34,6 +34,7 @@ from typing import Any
 
 from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
+from crs_py.kb import KB_SCENARIO_KEYS  # noqa: F401 - re-exported for crs_py.repl
 from crs_py.session import Session
 from crs_py.trace import RunResult, Step, TickRecord
 
@@ -376,12 +377,6 @@ class Scheduler:
             self.observer(self.cell.world, rec)
 
 
-#: Scenario parameters that the knowledge base also knows (part dimensions).
-KB_SCENARIO_KEYS = (
-    "clearance_mm", "peg_diameter_mm", "chamfer_mm", "hole_depth_mm", "pos_error_mm", "friction",
-)
-
-
 def run_task(
     session: Session,
     task: str,
@@ -402,12 +397,10 @@ def run_task(
     Raises:
         UnknownSkillError, ParameterError: Bad task or parameter (nothing moved).
     """
+    from crs_py.kb import part_facts
     from crs_sim.cell import Cell
 
-    for key in KB_SCENARIO_KEYS:
-        value = getattr(scenario, key)
-        session.kb_set_param(key, list(value) if isinstance(value, tuple) else value)
-    cell = Cell(scenario, gui=gui)
+    cell = Cell(scenario, gui=gui, kb=part_facts(scenario, session))
     try:
         return Scheduler(
             session, cell, variant=variant, config=config, trace=trace, observer=observer

@@ -49,7 +49,7 @@ param_default(chamfer_mm,          1.0,                nonneg).
 param_default(hole_depth_mm,       15.0,               positive).
 param_default(pos_error_mm,        [2.0, 0.5, 0.0],    triple).
 param_default(peg_length_mm,       40.0,               positive).
-param_default(block_size_mm,       [60.0, 40.0, 25.0], triple).
+param_default(block_size_mm,       [70.0, 70.0, 25.0], triple).
 param_default(approach_height_mm,  10.0,               positive).
 param_default(approach_margin_mm,  1.0,                nonneg).
 param_default(work_above_mm,       1.0,                positive).

@@ -47,7 +47,10 @@ def test_bad_parameter_exits_2_naming_it(args: list[str], fragments: list[str]) 
 def test_unknown_task_and_controller_exit_2() -> None:
     proc = crs("run", "peg_in_slot")
     assert proc.returncode == 2
-    assert "unknown task 'peg_in_slot'" in proc.stderr and "peg_in_hole" in proc.stderr
+    assert "unknown skill: peg_in_slot" in proc.stderr
+    proc = crs("run", "peg_in_slot", "--controller", "scripted")
+    assert proc.returncode == 2
+    assert "peg_in_slot" in proc.stderr and "peg_in_hole" in proc.stderr
     proc = crs("run", "peg_in_hole", "--controller", "nonesuch")
     assert proc.returncode == 2 and "nonesuch" in proc.stderr
 
@@ -110,7 +113,8 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
     from PIL import Image
 
     out = tmp_path / "run1"
-    proc = crs("run", "peg_in_hole", "--time-limit", "1.5", "--out", str(out))
+    proc = crs("run", "peg_in_hole", "--controller", "scripted", "--time-limit", "1.5",
+               "--out", str(out))
     assert proc.returncode in (0, 1), proc.stderr
     assert "peg_in_hole" in proc.stdout and "peak force" in proc.stdout
     lines = (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()

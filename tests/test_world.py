@@ -13,7 +13,9 @@ from crs_py.errors import ParameterError, SimError
 from crs_py.frames import inverse
 from crs_py.scenario import Scenario
 from crs_sim.parts import CHAMFER_DROP_M, Box, block_boxes, part_specs
-from crs_sim.world import World, approach_point_T
+from crs_py.kb import part_facts
+from crs_sim.parts import approach_point_T
+from crs_sim.world import World
 
 
 def _solid(boxes: list[Box], x: float, y: float, z: float) -> bool:
@@ -28,7 +30,9 @@ def _solid(boxes: list[Box], x: float, y: float, z: float) -> bool:
 
 
 def test_part_specs_follow_the_scenario() -> None:
-    spec = part_specs(Scenario(peg_diameter_mm=8.0, clearance_mm=0.1, hole_depth_mm=12.0, chamfer_mm=0.5))
+    """The simulator's dimensions come from the Prolog part facts, overridden by the scenario."""
+    kb = part_facts(Scenario(peg_diameter_mm=8.0, clearance_mm=0.1, hole_depth_mm=12.0, chamfer_mm=0.5))
+    spec = part_specs(kb)
     assert spec.shaft_side_m == pytest.approx(8e-3)
     assert spec.hole_side_m == pytest.approx(8.1e-3)
     assert spec.clearance_m == pytest.approx(0.1e-3)
@@ -46,14 +50,28 @@ def test_part_specs_follow_the_scenario() -> None:
 def test_part_specs_reject_bad_dimensions_naming_the_key(key: str, value: float) -> None:
     """Scenario validation or part_specs refuses; the error names a dimension key."""
     with pytest.raises(ParameterError) as info:
-        part_specs(dataclasses.replace(Scenario(), **{key: value}))
+        part_specs(part_facts(dataclasses.replace(Scenario(), **{key: value})))
     assert info.value.key in {key, "chamfer_mm", "clearance_mm", "peg_diameter_mm", "hole_depth_mm"}
     assert info.value.key in str(info.value)
 
 
+def test_one_edit_of_a_part_fact_changes_the_simulator() -> None:
+    """A knowledge-base parameter the scenario does not carry (the shaft length) reaches the world."""
+    from crs_py.kb import apply_scenario
+    from crs_py.session import Session
+
+    with Session() as session:
+        apply_scenario(session, Scenario())
+        session.kb_set_param("peg_length_mm", 50.0)
+        kb = session.kb()
+    assert part_specs(kb).shaft_length_m == pytest.approx(0.050)
+    with World(Scenario(), kb=kb) as world:
+        assert world.spec.shaft_length_m == pytest.approx(0.050)
+
+
 def test_block_boxes_form_a_chamfered_square_hole() -> None:
     """The union of boxes: flat top, 45-degree chamfer, straight walls, a bottom."""
-    spec = part_specs(Scenario())
+    spec = part_specs(part_facts(Scenario()))
     boxes = block_boxes(spec)
     h, c, d = 0.5 * spec.hole_side_m, spec.chamfer_m, spec.hole_depth_m
     e, um = CHAMFER_DROP_M, 1e-6
@@ -112,9 +130,9 @@ def test_every_fixture_orientation_is_reachable_at_the_approach_point(rpy: tuple
     sc = Scenario(fixture_rpy_deg=rpy, pos_error_mm=(0.0, 0.0, 0.0))
     with World(sc) as world:
         X_TTool = inverse(world.X_WT) @ world.shaft_tool_pose_W()
-        assert np.allclose(X_TTool[:3, 3], approach_point_T(world.spec, sc), atol=1e-4)
+        assert np.allclose(X_TTool[:3, 3], approach_point_T(world.kb), atol=1e-4)
         assert np.allclose(X_TTool[:3, :3], np.eye(3), atol=2e-3)  # shaft along the hole axis
-        assert world.insertion_depth_m() == pytest.approx(-approach_point_T(world.spec, sc)[2], abs=1e-4)
+        assert world.insertion_depth_m() == pytest.approx(-approach_point_T(world.kb)[2], abs=1e-4)
         assert not world.inserted()
 
 

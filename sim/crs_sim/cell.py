@@ -26,7 +26,8 @@ class Cell:
     Args:
         scenario: The run's parameters.
         gui: Open a PyBullet window.
-        start_p_TTool_T: Tool start position in the nominal T, m (default: the approach point).
+        start_p_TTool_T: Tool start position in the nominal T, m (default: the approach landmark).
+        kb: The knowledge base's part facts (see :class:`crs_sim.world.World`).
 
     Attributes:
         world: The simulated world (ground truth).
@@ -41,8 +42,9 @@ class Cell:
         scenario: Scenario,
         gui: bool = False,
         start_p_TTool_T: tuple[float, float, float] | None = None,
+        kb: Mapping[str, Any] | None = None,
     ) -> None:
-        self.world = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T)
+        self.world = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T, kb=kb)
         try:
             self.library = PyBulletRobot(self.world)
             self.frames = TaskFrames(self.world.X_WB.copy(), self.world.X_WT.copy())

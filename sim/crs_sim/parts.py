@@ -1,10 +1,11 @@
 """Part geometry of the peg-in-hole task: one structure shared by robot and world.
 
 Part a is a block with a square, chamfered hole; part b is a square shaft. The
-numbers come from the scenario today and will come from the Prolog knowledge
-base's part facts later; :func:`part_specs` is the one place that turns them
-into dimensions, so one edit changes what the robot believes and what the
-simulator builds.
+numbers come from the Prolog knowledge base's part facts
+(``prolog/knowledge_base.pl``, read with :func:`crs_py.kb.part_facts`, the
+scenario's dimensions applied); :func:`part_specs` is the one place that turns
+them into the simulator's dimensions, so one edit of a fact changes what the
+robot believes (its ranges) and what the simulator builds.
 
 Frames: the block frame A has its origin at the hole centre on the block's top
 surface, z along the hole axis out of the hole, x toward the approach side (it
@@ -16,10 +17,11 @@ axis toward the wrist. Units are metres and kilograms.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import Any
 
 from crs_py.errors import ParameterError
-from crs_py.scenario import Scenario
 
 #: Depth below the top surface at which the chamfer starts, m (see block_boxes).
 CHAMFER_DROP_M = 0.1e-3
@@ -78,47 +80,75 @@ class PartSpecs:
         return self.hole_side_m - self.shaft_side_m
 
 
-def part_specs(scenario: Scenario) -> PartSpecs:
-    """The part dimensions of a scenario.
+def _element(kb: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    for element in kb.get("functional_elements", []):
+        if element.get("name") == name:
+            attributes: Mapping[str, Any] = element.get("attributes", {})
+            return attributes
+    raise ParameterError("knowledge base", f"no functional element {name!r}")
+
+
+def part_specs(kb: Mapping[str, Any]) -> PartSpecs:
+    """The part dimensions from the knowledge base's part facts.
 
     Args:
-        scenario: The run's parameters (``peg_diameter_mm``, ``clearance_mm``,
-            ``hole_depth_mm``, ``chamfer_mm``).
+        kb: The decoded ``crs_kb_json/1`` object (see :func:`crs_py.kb.part_facts`):
+            the shaft element (``side_mm``, ``length_mm``), the hole element
+            (``side_mm``, ``depth_mm``, ``chamfer_mm``) and the parameter
+            ``block_size_mm``.
 
     Returns:
         The dimensions, SI.
 
     Raises:
-        ParameterError: A dimension is out of its physical range; the key is named.
+        ParameterError: A dimension is out of the simulator's physical range;
+            the scenario key is named.
     """
-    side = scenario.peg_diameter_mm * 1e-3
-    clearance = scenario.clearance_mm * 1e-3
-    depth = scenario.hole_depth_mm * 1e-3
-    chamfer = scenario.chamfer_mm * 1e-3
+    shaft = _element(kb, "shaft")
+    hole = _element(kb, "hole")
+    params: Mapping[str, Any] = kb.get("params", {})
+    side_mm = float(shaft["side_mm"])
+    side = side_mm * 1e-3
+    hole_side = float(hole["side_mm"]) * 1e-3
+    clearance_mm = float(hole["side_mm"]) - side_mm
+    depth_mm = float(hole["depth_mm"])
+    chamfer_mm = float(hole["chamfer_mm"])
+    depth = depth_mm * 1e-3
+    chamfer = chamfer_mm * 1e-3
     if not 2e-3 <= side <= 40e-3:
-        raise ParameterError("peg_diameter_mm", f"must be in [2, 40], got {scenario.peg_diameter_mm}")
-    if not 0.0 < clearance <= 0.5 * side:
-        raise ParameterError("clearance_mm", f"must be > 0 and at most half the peg side, got {scenario.clearance_mm}")
+        raise ParameterError("peg_diameter_mm", f"must be in [2, 40], got {side_mm}")
+    if not 0.0 < hole_side - side <= 0.5 * side:
+        raise ParameterError("clearance_mm", f"must be > 0 and at most half the peg side, got {clearance_mm:g}")
     if not 2e-3 <= depth <= 60e-3:
-        raise ParameterError("hole_depth_mm", f"must be in [2, 60], got {scenario.hole_depth_mm}")
+        raise ParameterError("hole_depth_mm", f"must be in [2, 60], got {depth_mm}")
     if not 0.0 <= chamfer <= min(0.5 * depth, 0.5 * side):
-        raise ParameterError(
-            "chamfer_mm", f"must be in [0, min(depth, side)/2], got {scenario.chamfer_mm}"
-        )
-    length = depth + 25e-3
+        raise ParameterError("chamfer_mm", f"must be in [0, min(depth, side)/2], got {chamfer_mm}")
+    length = float(shaft["length_mm"]) * 1e-3
+    if length < depth + 5e-3:
+        raise ParameterError("peg_length_mm", f"the shaft ({length * 1e3:g} mm) must be 5 mm longer than the hole is deep")
     mass = STEEL_DENSITY_KG_M3 * side * side * length
-    hole = side + clearance
-    width = max(70e-3, 2.0 * (hole + chamfer) + 50e-3)
+    block = tuple(float(v) * 1e-3 for v in params["block_size_mm"])
+    if len(block) != 3 or block[0] < 2 * (hole_side / 2 + chamfer) + 20e-3 or block[2] < depth + 5e-3:
+        raise ParameterError("block_size_mm", f"{params['block_size_mm']} mm is too small for the hole")
     return PartSpecs(
         shaft_side_m=side,
         shaft_length_m=length,
         shaft_mass_kg=mass,
-        hole_side_m=hole,
+        hole_side_m=hole_side,
         hole_depth_m=depth,
         chamfer_m=chamfer,
-        block_size_m=(width, width, depth + 10e-3),
+        block_size_m=(block[0], block[1], block[2]),
         insert_tolerance_m=0.5e-3,
     )
+
+
+def approach_point_T(kb: Mapping[str, Any]) -> tuple[float, float, float]:
+    """The ``approach`` landmark, where the shaft starts, in the nominal T, m."""
+    for landmark in kb.get("landmarks", []):
+        if landmark.get("name") == "approach":
+            x, y, z = (float(v) * 1e-3 for v in landmark["point_mm"])
+            return (x, y, z)
+    raise ParameterError("knowledge base", "no approach landmark")
 
 
 def block_boxes(spec: PartSpecs) -> list[Box]:

@@ -23,8 +23,10 @@ import math
 import os
 import sys
 import tempfile
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pybullet as p
@@ -41,7 +43,7 @@ from crs_py.frames import (
     translation,
 )
 from crs_py.scenario import Scenario
-from crs_sim.parts import PartSpecs, block_boxes, part_specs
+from crs_sim.parts import PartSpecs, approach_point_T, block_boxes, part_specs
 
 Mat = NDArray[np.float64]
 
@@ -102,17 +104,6 @@ class ContactSample:
     tau_W: Mat
 
 
-def approach_point_T(spec: PartSpecs, scenario: Scenario) -> tuple[float, float, float]:
-    """The approach landmark: where the shaft starts, in the nominal T, m.
-
-    Beside the hole on +x, far enough that the shaft lands on the flat surface
-    despite the x error of part a, and above the surface by 8 mm plus the z error.
-    """
-    ex, _, ez = (abs(v) * 1e-3 for v in scenario.pos_error_mm)
-    x = 0.5 * spec.hole_side_m + spec.chamfer_m + 0.5 * spec.shaft_side_m + ex + 3e-3
-    return (x, 0.0, 8e-3 + ez)
-
-
 class World:
     """The PyBullet world of one run.
 
@@ -120,7 +111,10 @@ class World:
         scenario: The run's parameters; ``seed`` seeds the run's one generator.
         gui: Open a PyBullet GUI window instead of DIRECT.
         start_p_TTool_T: Start position of the tool in the nominal T (m);
-            defaults to :func:`approach_point_T`.
+            defaults to the knowledge base's ``approach`` landmark.
+        kb: The knowledge base's part facts for this scenario
+            (:func:`crs_py.kb.part_facts`); read from a Session of its own
+            when not given.
 
     Attributes:
         client: PyBullet client id.
@@ -137,9 +131,15 @@ class World:
         scenario: Scenario,
         gui: bool = False,
         start_p_TTool_T: tuple[float, float, float] | None = None,
+        kb: Mapping[str, Any] | None = None,
     ) -> None:
+        if kb is None:
+            from crs_py.kb import part_facts
+
+            kb = part_facts(scenario)
         self.scenario = scenario
-        self.spec = part_specs(scenario)
+        self.kb = kb
+        self.spec = part_specs(kb)
         ratio = scenario.physics_hz / scenario.control_hz
         if scenario.physics_hz <= 0 or scenario.control_hz <= 0 or abs(ratio - round(ratio)) > 1e-9:
             raise SimError(
@@ -179,7 +179,7 @@ class World:
         self.shaft = self.arm
         self.shaft_link = SHAFT_LINK
         self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
-        self.start_p_TTool_T = start_p_TTool_T or approach_point_T(self.spec, scenario)
+        self.start_p_TTool_T = start_p_TTool_T or approach_point_T(kb)
         self.q_start = self._initial_joints()
 
     # ----------------------------------------------------------------- building
