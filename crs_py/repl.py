@@ -35,7 +35,8 @@ from typing import TYPE_CHECKING, Any, Callable
 from crs_py.errors import CrsError, ParameterError
 from crs_py.prolog_engine import Value
 from crs_py.scenario import PARAMETERS, Scenario
-from crs_py.scheduler import KB_SCENARIO_KEYS, Scheduler, SchedulerConfig
+from crs_py.kb import apply_scenario, part_facts
+from crs_py.scheduler import Scheduler, SchedulerConfig
 from crs_py.session import Session, check_variant
 from crs_py.trace import RunResult
 
@@ -148,10 +149,11 @@ class Repl:
             except ParameterError as exc:
                 return self._input_error(exc, changes)
         chosen = self._session.variant if variant == "default" else check_variant(variant)
-        for key in KB_SCENARIO_KEYS:
-            self._session.kb_set_param(key, _vec(getattr(scenario, key)))
         if world != "continue" or self._cell is None:
             self._new_cell(scenario)
+        # The ranges the automata use come from the same part dimensions as
+        # the world's parts (a fresh cell has just set them).
+        apply_scenario(self._session, scenario)
         cell = self._require_cell()
         config = self._config
         total = float(limit) if isinstance(limit, (int, float)) else config.task_time_limit_s
@@ -219,7 +221,8 @@ class Repl:
         from crs_sim.cell import Cell
 
         self._close_cell()
-        self._cell = Cell(scenario, gui=self._gui)
+        facts = part_facts(scenario, self._session)
+        self._cell = Cell(scenario, gui=self._gui, kb=facts)
 
     def _require_cell(self) -> "Cell":
         if self._cell is None:

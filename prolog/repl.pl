@@ -119,6 +119,13 @@ task_text(Task, Text) :-
                    write_term(Process, [quoted(true), module(crs)])).
 
 %!  run_options(+Options, -Variant, -Seed, -Overrides, -World, -Limit) is det.
+%
+%   The backend's arguments from run/3's Options (later options win;
+%   set/2 options are kept in order).
+%
+%   @error domain_error(run_option, O) for an unknown or bad option
+%   @error domain_error(run_options, Options) for world(continue) with
+%   seed/1 or set/2
 
 run_options(Options, Variant, Seed, Overrides, World, Limit) :-
     foldl(run_option, Options,
@@ -131,6 +138,10 @@ run_options(Options, Variant, Seed, Overrides, World, Limit) :-
     ;   true
     ).
 
+%!  run_option(+Option, +Opts0, -Opts) is det.
+%
+%   Fold one option into the opts/5 accumulator.
+
 run_option(Option, Opts0, Opts) :-
     (   var(Option)
     ->  instantiation_error(Option)
@@ -138,6 +149,10 @@ run_option(Option, Opts0, Opts) :-
     ->  true
     ;   domain_error(run_option, Option)
     ).
+
+%!  run_option_(+Option, +Opts0, +Opts0, -Opts) is semidet.
+%
+%   One valid option; fails for an unknown or bad one.
 
 run_option_(fsa(V), _, opts(_, S, O, W, L), opts(V, S, O, W, L)) :-
     memberchk(V, [new, legacy]).
@@ -173,6 +188,10 @@ run_result([error, Kind, Key, Value, Message], _) :-
     input_error(Kind, Key, Message, run/3, Value).
 run_result(Out, _) :-
     domain_error(backend_answer, Out).
+
+%!  step_term(+Flat, -Step) is det.
+%
+%   step(Process, Final, T0, T1) from the backend's [Process, Final, T0, T1].
 
 step_term([Process, Final, T0, T1], step(P, F, T0, T1)) :-
     text_value(Process, P),
@@ -220,6 +239,10 @@ scenario(Key, Value) :-
                         context(scenario/2, Msg)))
         )
     ).
+
+%!  pairs_keys_list(+Pairs, -Keys) is det.
+%
+%   The keys of a [[Key, Value], ...] list.
 
 pairs_keys_list(Pairs, Keys) :-
     findall(K, member([K, _], Pairs), Keys).
@@ -295,6 +318,10 @@ halt_cleanup :-
 
 crs_help :-
     forall(help_line(Line), format("~w~n", [Line])).
+
+%!  help_line(?Line) is nondet.
+%
+%   The lines crs_help/0 prints.
 
 help_line('crs REPL: the skill language (module crs) with a simulated work cell.').
 help_line('  run(+Task, -Result)              run Task in a fresh world').

@@ -149,7 +149,8 @@ def test_nested_call_two_levels_deep(engine: PrologEngine, tmp_path: Path) -> No
         got = engine.call("user", "middle", [x], 1)
         assert got is not None
         depths.append(engine.depth)
-        return int(got[0]) + x  # x is still this level's input after the inner call
+        # x is still this level's input after the inner call
+        return int(got[0]) + x  # type: ignore[arg-type]
 
     def level2(x: int) -> int:
         depths.append(engine.depth)
