@@ -7,6 +7,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 CRS = Path(sys.executable).with_name("crs")
 
 
@@ -33,12 +35,53 @@ def test_bench_sim_json_keys_and_positive_numbers() -> None:
     assert report["free"]["mean_force_n"] < 2.0
 
 
-def test_bench_needs_a_variant_and_checks_ticks() -> None:
-    proc = subprocess.run([str(CRS), "bench"], capture_output=True, text=True, timeout=60)
-    assert proc.returncode == 2 and "sim" in proc.stderr
+def test_bench_checks_variant_and_ticks() -> None:
+    proc = subprocess.run([str(CRS), "bench", "nonsense"], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "sim" in proc.stderr and "crs" in proc.stderr
+    for argv in (["bench", "--ticks", "0"], ["bench", "crs", "--ticks", "0"]):
+        proc = subprocess.run([str(CRS), *argv], capture_output=True, text=True, timeout=60)
+        assert proc.returncode == 2 and "--ticks" in proc.stderr, argv
+    proc = subprocess.run([str(CRS), "bench", "--ticks", "4", "--rounds", "5"],
+                          capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2 and "--rounds" in proc.stderr
     proc = subprocess.run([str(CRS), "bench", "sim", "--ticks", "0"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "--ticks" in proc.stderr
     proc = subprocess.run([str(CRS), "bench", "sim", "--set", "control_hz=-1"],
                           capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2 and "control_hz" in proc.stderr
+
+
+CRS_KEYS = ("crs_tick_us", "scripted_tick_us", "physics_tick_us", "crs_share_us",
+            "prolog_call_us", "sensor_us", "command_us", "advance_us",
+            "crs_ticks_per_s", "scripted_ticks_per_s", "physics_ticks_per_s",
+            "ratio_crs_to_scripted", "ratio_crs_to_physics", "ratio_scripted_to_physics")
+
+
+@pytest.mark.parametrize("argv", [["bench"], ["bench", "crs", "--phase", "contact"]])
+def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
+    """Bare ``crs bench`` is the CRS-vs-scripted bench; a tiny real measurement, no timing goals."""
+    proc = subprocess.run([str(CRS), *argv, "--json", "--ticks", "12", "--rounds", "2"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    report = json.loads(proc.stdout)
+    assert report["bench"] == "crs" and report["task"] == "peg_in_hole"
+    assert report["ticks"] == 12 and report["rounds"] == 2
+    assert report["phase"] == ("fit" if len(argv) == 1 else "contact")
+    for key in CRS_KEYS:
+        assert report[key] > 0, key
+    # The parts and the share add up to the CRS tick; the ratio is the ratio of the ticks.
+    parts = report["sensor_us"] + report["command_us"] + report["advance_us"] + report["crs_share_us"]
+    assert abs(parts - report["crs_tick_us"]) < 0.5
+    assert abs(report["ratio_crs_to_scripted"]
+               - report["crs_tick_us"] / report["scripted_tick_us"]) < 1e-3
+    assert report["prolog_call_us"] < report["crs_share_us"]
+    # A difference of two noisy means (it may be negative over 12 ticks).
+    assert abs(report["crs_share_diff_us"]
+               - (report["crs_tick_us"] - report["scripted_tick_us"])) < 0.5
+    assert set(report["goals_met"]) == {"ratio_crs_to_scripted", "crs_share_us"}
+    # Each controller timed its 12 ticks, alternating, in runs of the same seed.
+    for who in ("crs", "scripted"):
+        runs = [r for r in report["runs"] if r["controller"] == who]
+        assert sum(r["contact_ticks"] for r in runs) == 12 and len(runs) >= 2
+    assert report["runs"][0]["controller"] == "scripted"
