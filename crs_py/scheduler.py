@@ -252,6 +252,11 @@ class Scheduler:
         handed to the next serial process) is the state carried by this
         tick's ``switch``/``stage_end``/``adjust``/``adjusted``/``fail`` event.
         """
+        if not info.events:
+            stage, skill_live = live.get("stage"), live.get("skill")
+            if (stage is not None and stage.name == info.phase
+                    and skill_live is not None and skill_live.name == info.skill):
+                return  # a quiet tick: nothing started or ended
         final = ""
         for ev in info.events:
             self.events.append((t_s, ev))

@@ -25,7 +25,6 @@ machine and its load, so report them with the machine's description.
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -544,7 +543,6 @@ def bench_crs(
     def scripted_select(rec: "TickRecord") -> bool:
         return rec.F_Tool_T[2] > TOUCH_N and (not in_phase or rec.process == "fit")
 
-    takes_kb = "kb" in inspect.signature(Cell).parameters
     n = scenario.steps_per_tick
     accs: dict[str, list[float]] = {k: [0.0] for k in ("sensor", "command", "advance", "prolog")}
     bare: list[float] = []
@@ -555,8 +553,7 @@ def bench_crs(
             # As run_task: the knowledge base takes the scenario's part
             # parameters and the cell is built from its facts.
             facts = part_facts(run_scenario, session)
-            make_cell: Any = Cell  # kb= only where this crs_sim's Cell takes it
-            cell = make_cell(run_scenario, **({"kb": facts} if takes_kb else {}))
+            cell = Cell(run_scenario, kb=facts)
             try:
                 cell.sensor = cast(Any, _Timed(cell.sensor, "read", accs["sensor"]))
                 cell.robot = cast(Any, _Timed(cell.robot, "command", accs["command"]))
