@@ -59,10 +59,13 @@ class SchedulerConfig:
             direction; directions not listed use ``default_position_speed_m_s``.
         default_position_speed_m_s: Position-mode speed of unlisted directions.
         force_speed_m_s: Largest tool speed in force mode.
-        default_time_limit_s: Time limit of every control-skill process.
+        default_time_limit_s: Time limit of every control-skill process
+            (a stage) that declares none.
+        default_skill_time_limit_s: Time limit of every skill that declares none.
         time_limits_s: Per process name (``"touch_to"``, ``"fit"``,
-            ``"approach_to(d1)"``...), a time limit that overrides the default;
-            a skill name limits the whole skill.
+            ``"approach_to(d1)"``...), a time limit that overrides both the
+            default and a ``time_limit/2`` declaration of the skill files; a
+            skill name limits the whole skill.
         task_time_limit_s: Time limit of the whole task.
     """
 
@@ -72,16 +75,11 @@ class SchedulerConfig:
     default_position_speed_m_s: float = 0.006
     force_speed_m_s: float = 0.01
     default_time_limit_s: float = 8.0
+    default_skill_time_limit_s: float = 20.0
     time_limits_s: Mapping[str, float] = field(default_factory=dict)
     task_time_limit_s: float = 30.0
 
 
-def _limit_for(config: SchedulerConfig, name: str) -> float:
-    """The time limit of a process, by full name or by functor (``touch_to``)."""
-    if name in config.time_limits_s:
-        return config.time_limits_s[name]
-    functor = name.split("(", 1)[0]
-    return config.time_limits_s.get(functor, config.default_time_limit_s)
 
 
 #: Events whose last argument is the Final state of the stage that ended.
@@ -274,7 +272,22 @@ class Scheduler:
                     self.steps.append(Step(cur.name, final, cur.t_start_s, t_s))
                 del live[kind]
             if name and kind not in live:
-                live[kind] = _Live(name, t_s, _limit_for(self.config, name))
+                live[kind] = _Live(name, t_s, self._limit_for(kind, name))
+
+    def _limit_for(self, kind: str, name: str) -> float:
+        """The time limit of a process: the config's by full name or functor
+        (``touch_to``), else the skill files' ``time_limit/2``, else the default."""
+        limits = self.config.time_limits_s
+        functor = name.split("(", 1)[0]
+        for key in (name, functor):
+            if key in limits:
+                return limits[key]
+        declared = self.session.call("crs", "crs_time_limit", [name], 1)
+        if declared is not None and isinstance(declared[0], (int, float)):
+            return float(declared[0])
+        if kind == "skill":
+            return self.config.default_skill_time_limit_s
+        return self.config.default_time_limit_s
 
     def _check_time(self, t_s: float, live: Mapping[str, _Live]) -> None:
         if t_s >= self.config.task_time_limit_s:

@@ -17,6 +17,7 @@
             crs_exec_close/1,
             crs_input_code/4,
             crs_parse_process/2,
+            crs_time_limit/2,
             reduce/2,
             dry_run/4,
             exec_start/3,
@@ -364,6 +365,19 @@ to_atom(X, A) :-
                  /*******************************
                  *   HANDLE-BASED EXECUTION     *
                  *******************************/
+
+%!  crs_time_limit(+ProcessText, -Seconds) is semidet.
+%
+%   The time limit declared (`time_limit/2` in a skill file) for a skill
+%   or control skill process; for a product of control skills the smallest
+%   limit declared for one of them. Fails when none is declared.
+
+crs_time_limit(ProcessText, Seconds) :-
+    crs_parse_process(ProcessText, Process),
+    flatten_op(*, Process, Parts),
+    findall(S, ( member(P, Parts), time_limit_def(P, S) ), Limits),
+    Limits \== [],
+    min_list(Limits, Seconds).
 
 %!  crs_exec_start(+TaskText, +Variant, -Id) is det.
 %

@@ -242,4 +242,24 @@ test(exec_step_bad_code, [error(domain_error(input_code, -1))]) :-
 test(exec_open_bad_variant, [error(domain_error(fsa_variant, newer))]) :-
     crs_exec_open(peg_in_hole, newer, _).
 
+test(time_limit_declared_in_a_user_file,
+     [ setup(write_limits_file(File)),
+       cleanup(( unload_file(File), delete_file(File) ))
+     ]) :-
+    load_files(user:File, []),
+    assertion(crs_time_limit('touch_to(d2)', 0.2)),
+    % a product takes the smallest limit declared for one of its parts
+    assertion(crs_time_limit('touch_to(d1)*keep_to_leave(d2)', 0.2)),
+    assertion(crs_time_limit('fit(d1,d2)', 12)),
+    assertion(\+ crs_time_limit('approach_to(d2)', _)).
+
+test(time_limit_must_be_positive,
+     [ error(domain_error(positive_time_limit, 0)) ]) :-
+    skill_lang:expand_skill_term(time_limit(touch_to(_), 0), f, 1, _).
+
 :- end_tests(crs).
+
+write_limits_file(File) :-
+    tmp_file_stream(text, File, Out),
+    format(Out, "time_limit(touch_to(_), 0.2).~ntime_limit(fit(_, _), 12).~n", []),
+    close(Out).

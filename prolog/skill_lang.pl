@@ -10,6 +10,7 @@
             control_skill_where/3,
             skill_goal_def/2,
             skill_target_def/4,
+            time_limit_def/2,
             adjustment_skills/1,
             check_direction/1,
             check_mode/1,
@@ -41,6 +42,9 @@ and line of each term; nothing is added to the loading module):
     force level of the knowledge base give the ranges in Dir.
   - `adjustment_skill(CS).` a control skill the executor may run alone in
     one failed direction (tried in the order declared).
+  - `time_limit(Head, Seconds).` the time limit of a skill or control
+    skill process in simulated (or real) seconds; the scheduler ends the
+    task as a failure, the robot holding, when a process runs longer.
 
 A rule whose head name/arity is already defined by another file raises
 `permission_error(modify, skill, Name/Arity)`; so does a rule for a
@@ -58,13 +62,19 @@ with file and line.
     cs_decl/7,
     goal_decl/4,
     target_decl/6,
+    limit_decl/4,
     adjust_decl/3.
 :- dynamic
     rule_decl/4,
     cs_decl/7,
     goal_decl/4,
     target_decl/6,
+    limit_decl/4,
     adjust_decl/3.
+
+%!  limit_decl(?Head, ?Seconds, ?File, ?Line) is nondet.
+%
+%   Stored `time_limit(Head, Seconds)` declarations.
 
 %!  rule_decl(?Head, ?Body, ?File, ?Line) is nondet.
 %
@@ -107,6 +117,7 @@ skill_term(control_skill(_, _, _, _, _)).
 skill_term(skill_goal(_, _)).
 skill_term(skill_target(_, _, _, _)).
 skill_term(adjustment_skill(_)).
+skill_term(time_limit(_, _)).
 
 %!  expand_skill_term(+Term, +File, +Line, -Clause) is det.
 %
@@ -141,6 +152,14 @@ expand_skill_term(skill_target(Head, Dir, Landmark, Level), File, Line,
     (   var(Dir)
     ->  true
     ;   check_direction(Dir)
+    ).
+expand_skill_term(time_limit(Head, Seconds), File, Line,
+                  skill_lang:limit_decl(Head, Seconds, File, Line)) :-
+    must_be(callable, Head),
+    must_be(number, Seconds),
+    (   Seconds > 0
+    ->  true
+    ;   domain_error(positive_time_limit, Seconds)
     ).
 expand_skill_term(adjustment_skill(CS), File, Line,
                   skill_lang:adjust_decl(CS, File, Line)) :-
@@ -357,6 +376,14 @@ set_by_name(fail, _, _, F, F).
 
 skill_target_def(Skill, Dir, Landmark, Level) :-
     target_decl(Skill, Dir, Landmark, Level, _, _).
+
+%!  time_limit_def(+Process, -Seconds) is semidet.
+%
+%   The declared time limit of Process (a skill or control skill), the
+%   first `time_limit/2` whose head unifies with it.
+
+time_limit_def(Process, Seconds) :-
+    once(limit_decl(Process, Seconds, _, _)).
 
 %!  adjustment_skills(-List) is det.
 %

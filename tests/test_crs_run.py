@@ -156,3 +156,13 @@ def test_syntax_error_in_skill_file_exits_2_with_file_line(tmp_path: Path) -> No
     assert proc.returncode == 2
     assert f"{bad}:2" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_time_limit_declared_in_a_skill_file() -> None:
+    proc = crs("run", "quick_touch", str(EXAMPLES / "quick_touch.pl"), "--json")
+    assert proc.returncode == 1, proc.stderr
+    report = last_json(proc.stdout)
+    assert report["reason"] == "timeout(touch_to(d2))"
+    last = report["steps"][-1]  # type: ignore[index]
+    assert last["process"] == "touch_to(d2)" and last["final"] == "timeout"
+    assert last["t_end_s"] - last["t_start_s"] == pytest.approx(0.2, abs=0.01)
