@@ -261,7 +261,7 @@ class Scheduler:
             carried = _final_of_event(ev)
             if carried is not None:
                 final = carried
-        skill = info.skill
+        skill = info.skill if info.skill != "none" else ""  # "none": the task has ended
         phase = info.phase if info.phase != "none" else ""
         if not final:
             final = ",".join(f"{d}-{s}" for d, s in sorted(info.states.items()))
