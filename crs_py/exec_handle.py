@@ -25,7 +25,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from crs_py.errors import CrsError, ParameterError
+from crs_py.errors import CrsError, InputError, ParameterError, PrologError
 from crs_py.session import Session
 
 #: Section and field separators of the replies of ``crs_exec_step/3`` and
@@ -225,7 +225,12 @@ class ExecHandle:
 
     def __init__(self, session: Session, task: str, variant: str = "new") -> None:
         self._session = session
-        out = session.call("crs", "crs_exec_open", [task, variant], 1)
+        try:
+            out = session.call("crs", "crs_exec_open", [task, variant], 1)
+        except PrologError as exc:
+            # The task reduced but cannot start: a skill without a range in one
+            # of its directions, a bad set... bad input, named with the task.
+            raise InputError(f"task {task} cannot start: {exc}") from exc
         if out is None or not isinstance(out[0], int):
             raise CrsError(f"crs_exec_open failed for {task}")
         self._id: int = out[0]

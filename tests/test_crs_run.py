@@ -166,3 +166,11 @@ def test_time_limit_declared_in_a_skill_file() -> None:
     last = report["steps"][-1]  # type: ignore[index]
     assert last["process"] == "touch_to(d2)" and last["final"] == "timeout"
     assert last["t_end_s"] - last["t_start_s"] == pytest.approx(0.2, abs=0.01)
+
+
+def test_a_skill_without_ranges_in_a_direction_exits_2() -> None:
+    """touch(d1) reduces, but the knowledge base has no work-landmark range along d1."""
+    proc = crs("run", "touch(d1)")
+    assert proc.returncode == 2
+    assert "touch(d1)" in proc.stderr and "work-d1" in proc.stderr
+    assert "Traceback" not in proc.stderr
