@@ -60,7 +60,17 @@ default directions: a one-argument skill `d2`, a two-argument one
 :- use_module(knowledge_base).
 :- use_module(executor).
 
+%!  exec_handle(?Id, ?Exec) is nondet.
+%
+%   The execution state `exec/8` of handle Id of the handle-based API
+%   (crs_exec_start/3), one fact per open Id.
+
 :- dynamic exec_handle/2.
+
+%!  exec_counter(?Id) is semidet.
+%
+%   The last Id handed out by crs_exec_start/3; absent before the first.
+
 :- dynamic exec_counter/1.
 
                  /*******************************
@@ -80,12 +90,29 @@ crs_parse_process(Text, Process) :-
     must_be(callable, Term),
     default_dirs(Term, Process).
 
+%!  text_term(+Text, -Term) is det.
+%
+%   Read Text (atom or string) as one term with the operators of module
+%   crs.
+%
+%   @error instantiation_error if Text is unbound
+%   @error syntax_error(...) for bad text
+
 text_term(Text, Term) :-
     (   var(Text)
     ->  instantiation_error(Text)
     ;   text_to_string(Text, S),
         term_string(Term, S, [module(crs), variable_names(_)])
     ).
+
+%!  default_dirs(+Term, -Process) is det.
+%
+%   Process is Term, unless Term is an atom naming neither a primitive nor
+%   a rule of arity 0: then the skill of that name with default
+%   directions, `d2` if a rule of arity 1 exists, else `d1, d2` for
+%   arity 2, else `d1, d2, d3` for arity 3.
+%
+%   @error existence_error(skill, Term) if no such rule exists
 
 default_dirs(Term, Process) :-
     (   atom(Term),
@@ -102,9 +129,18 @@ default_dirs(Term, Process) :-
     ;   Process = Term
     ).
 
+%!  term_text(+Term, -Text) is det.
+%
+%   Text (a string) is Term written quoted with the operators of crs and
+%   `'$VAR'(N)` terms as variable names.
+
 term_text(Term, Text) :-
     with_output_to(string(Text),
                    write_term(Term, [quoted(true), numbervars(true), module(crs)])).
+
+%!  state_text(+State, -Text) is det.
+%
+%   Text (a string) is State written unquoted, e.g. `[l,m]`.
 
 state_text(State, Text) :-
     format(string(Text), '~w', [State]).
@@ -136,6 +172,12 @@ crs_fsa_json(NameText, Variant, Json) :-
     ),
     json_text(Dict, Json).
 
+%!  primitive_json(+Term, +Prim, +Quantity, +Target, +Variant, -Dict) is det.
+%
+%   The crs_fsa_json/3 dict of primitive Prim (named as Term, with its
+%   Quantity and Target) in Variant: its reachable states and
+%   transitions.
+
 primitive_json(Term, Prim, Quantity, Target, Variant, Dict) :-
     primitive_automaton(Variant, Prim, States, Ts),
     maplist(state_text, States, StateList),
@@ -147,9 +189,22 @@ primitive_json(Term, Prim, Quantity, Target, Variant, Dict) :-
              fail: [], mode: null, quantity: Quantity, target: Target,
              directions: [], stages: [], skills: [], state_format: "State"}.
 
+%!  prim_transition_json(+Transition, -Dict) is det.
+%
+%   Dict `{from, input, to, output}` of a primitive's transition
+%   `t(S0, Input, S, Output)`, the states as text.
+
 prim_transition_json(t(S0, I, S, O), _{from: F, input: I, to: T, output: O}) :-
     state_text(S0, F),
     state_text(S, T).
+
+%!  process_json(+Process, +Variant, -Dict) is det.
+%
+%   The crs_fsa_json/3 dict of the first stage of the first skill of
+%   Process: the reachable product of its directions in Variant with the
+%   stage's initial, success and fail states. A one-direction stage is a
+%   `control_skill` whose states are shown as `[F,P]`; a stage of more
+%   directions a `product` whose states are lists of `[F,P]`.
 
 process_json(Process, Variant, Dict) :-
     process_plan(Process, task(_, Skills)),
@@ -189,18 +244,42 @@ process_json(Process, Variant, Dict) :-
              directions: Ds, stages: StageNames, skills: SkillNames,
              state_format: Format}.
 
+%!  stage_label_text(+Stage, -Text) is det.
+%
+%   Text of the label L of `stage(L, Dirs)`.
+
 stage_label_text(stage(L, _), T) :-
     term_text(L, T).
 
+%!  entry_prims(+Entry, -Prims) is det.
+%
+%   The `prims(PosPrim, ForcePrim)` of a control-skill entry
+%   `cs(CS, Prims, Mode, Initial, Success, Fail)`.
+
 entry_prims(cs(_, Prims, _, _, _, _), Prims).
 
+%!  entry_mode_pair(+Dir, +Entry, -Pair) is det.
+%
+%   Pair is `Dir-Mode` for the control-skill entry Entry of direction Dir.
+
 entry_mode_pair(D, cs(_, _, Mode, _, _, _), D-Mode).
+
+%!  show_state(+Unwrap, +State, -Text) is det.
+%
+%   Text of State (see state_text/2); with Unwrap `true` a one-element
+%   list `[S]` is shown as S alone.
 
 show_state(true, [S], T) :-
     !,
     state_text(S, T).
 show_state(_, S, T) :-
     state_text(S, T).
+
+%!  product_transition_json(+Unwrap, +Transition, -Dict) is det.
+%
+%   Dict `{from, input, to, output}` of a product transition
+%   `t(S0, Inputs, S, Outputs)`; inputs and outputs per direction as
+%   `[F,P]`, everything shown as by show_state/3 with Unwrap.
 
 product_transition_json(Unwrap, t(S0, I, S, O), _{from: F, input: IT, to: T, output: OT}) :-
     show_state(Unwrap, S0, F),
@@ -210,17 +289,42 @@ product_transition_json(Unwrap, t(S0, I, S, O), _{from: F, input: IT, to: T, out
     show_state(Unwrap, IP, IT),
     show_state(Unwrap, OP, OT).
 
+%!  in_pair(+Input, -Pair) is det.
+%
+%   Pair is `[F,P]` for the input `in(F,P)`.
+
 in_pair(in(F, P), [F, P]).
+
+%!  out_pair(+Output, -Pair) is det.
+%
+%   Pair is `[F,P]` for the output `out(F,P)`.
+
 out_pair(out(F, P), [F, P]).
+
+%!  all_in(+Entries, +Which, +States) is semidet.
+%
+%   True when the state of every direction (States, in the order of the
+%   control-skill Entries) is in its entry's set Which (`initial`,
+%   `success` or `fail`).
 
 all_in(Entries, Which, States) :-
     maplist(entry_has(Which), Entries, States).
+
+%!  any_in(+Entries, +Which, +States) is semidet.
+%
+%   True when the state of some direction (States, in the order of the
+%   control-skill Entries) is in its entry's set Which.
 
 any_in(Entries, Which, States) :-
     nth1(I, Entries, E),
     nth1(I, States, S),
     entry_has(Which, E, S),
     !.
+
+%!  entry_has(+Which, +Entry, +State) is semidet.
+%
+%   True when State is in the set Which (`initial`, `success` or `fail`)
+%   of the control-skill entry Entry.
 
 entry_has(initial, cs(_, _, _, I, _, _), S) :- memberchk(S, I).
 entry_has(success, cs(_, _, _, _, X, _), S) :- memberchk(S, X).
@@ -241,6 +345,12 @@ crs_reduce_json(TaskText, Json) :-
     reduce(Process, Tree),
     tree_json(Tree, Dict),
     json_text(Dict, Json).
+
+%!  tree_json(+Tree, -Dict) is det.
+%
+%   Dict `{process, kind, file, line, children}` of the reduction tree
+%   `node(Process, Kind, Where, Children)`, recursively; file and line are
+%   null when Where is not `File:Line`.
 
 tree_json(node(P, Kind, Where, Children), Dict) :-
     term_text(P, PT),
@@ -266,6 +376,12 @@ crs_skills_json(Json) :-
             List),
     json_text(List, Json).
 
+%!  rule_kind(+Head, +Body, -Kind) is det.
+%
+%   Kind of the root node that reduce/2 gives for a copy of rule head
+%   Head with its variables bound to d1, d2, d3 in order; `rule` when that
+%   reduction fails or raises. Body is not used.
+
 rule_kind(H, _, K) :-
     copy_term(H, H1),
     term_variables(H1, Vs),
@@ -274,6 +390,11 @@ rule_kind(H, _, K) :-
     ->  K = K0
     ;   K = rule
     ).
+
+%!  bind_dirs(+Vars, +Dirs) is det.
+%
+%   Bind the variables of the list Vars, in order, to the directions
+%   Dirs; variables beyond the last direction stay unbound.
 
 bind_dirs([], _).
 bind_dirs([V|Vs], [D|Ds]) :-
@@ -305,11 +426,21 @@ crs_dry_run_json(TaskText, Variant, ScriptText, Json) :-
     term_text(Task, TT),
     json_text(_{task: TT, variant: Variant, ticks: Items, result: RT, success: Ok}, Json).
 
+%!  trace_json(+Item, -Json) is det.
+%
+%   The JSON dict of one dry_run/4 trace item (tick_json/7); the start is
+%   tick 0 with no states, and `result(R)` is passed on as it is.
+
 trace_json(start(Skill, Phase, Cmds, Evs), D) :-
     tick_json(0, Skill, Phase, [], Cmds, Evs, D).
 trace_json(tick(N, Skill, Phase, States, Cmds, Evs), D) :-
     tick_json(N, Skill, Phase, States, Cmds, Evs, D).
 trace_json(result(R), result(R)).
+
+%!  tick_json(+N, +Skill, +Phase, +States, +Cmds, +Evs, -Dict) is det.
+%
+%   Dict `{tick, skill, phase, states, commands, events}` of tick N of a
+%   dry run, every term as text.
 
 tick_json(N, Skill, Phase, States, Cmds, Evs, _{tick: N, skill: ST, phase: PT,
                                                states: SD, commands: CD, events: ED}) :-
@@ -319,12 +450,26 @@ tick_json(N, Skill, Phase, States, Cmds, Evs, _{tick: N, skill: ST, phase: PT,
     commands_dict(Cmds, CD),
     maplist(event_text, Evs, ED).
 
+%!  phase_text(+Phase, -Text) is det.
+%
+%   Text of a phase: the label L of `stage(L)`, else the phase term
+%   itself (`adjust(Dir, CS)`, `none`).
+
 phase_text(stage(L), T) :- !, term_text(L, T).
 phase_text(P, T) :- term_text(P, T).
+
+%!  states_dict(+States, -Dict) is det.
+%
+%   Dict from direction to state text of the `Dir-[F,P]` list States.
 
 states_dict(States, Dict) :-
     findall(D-T, ( member(D-S, States), state_text(S, T) ), Pairs),
     dict_pairs(Dict, _, Pairs).
+
+%!  commands_dict(+Cmds, -Dict) is det.
+%
+%   Dict from direction to `{mode, output, range: [PLo,PHi,FLo,FHi]}`
+%   (m, N) of the commands `Dir-cmd(Mode, Output, range(...))`.
 
 commands_dict(Cmds, Dict) :-
     findall(D-_{mode: M, output: O, range: [PLo, PHi, FLo, FHi]},
@@ -332,8 +477,21 @@ commands_dict(Cmds, Dict) :-
             Pairs),
     dict_pairs(Dict, _, Pairs).
 
+%!  event_text(+Event, -Text) is det.
+%
+%   Text of the event E of `ev(Tick, E)`.
+
 event_text(ev(_, E), T) :-
     term_text(E, T).
+
+%!  parse_script(+Text, -Script) is det.
+%
+%   The dry-run script of Text: JSON when Text parses as JSON
+%   (json_script/2), else Prolog text of a list of ticks.
+%
+%   @error syntax_error(...) for bad Prolog text
+%   @error type_error(list, Script), domain_error(script_tick, X),
+%          domain_error(script_input, X) for a bad script
 
 parse_script(Text, Script) :-
     text_to_string(Text, S),
@@ -343,9 +501,23 @@ parse_script(Text, Script) :-
         must_be(list, Script)
     ).
 
+%!  json_script(+JSON, -Script) is det.
+%
+%   The script of a parsed JSON list of tick objects (json_tick/2).
+%
+%   @error type_error(list, JSON)
+
 json_script(JSON, Script) :-
     must_be(list, JSON),
     maplist(json_tick, JSON, Script).
+
+%!  json_tick(+JSON, -Tick) is det.
+%
+%   The inputs `[Dir-in(ForceIn, PosIn)]` of a parsed JSON object
+%   `{"d2": ["less", "more"]}`.
+%
+%   @error domain_error(script_tick, X) if JSON is not an object
+%   @error domain_error(script_input, X) for a bad member
 
 json_tick(json(Pairs), Tick) :-
     !,
@@ -353,11 +525,22 @@ json_tick(json(Pairs), Tick) :-
 json_tick(X, _) :-
     domain_error(script_tick, X).
 
+%!  json_input(+Member, -Input) is det.
+%
+%   The input `Dir-in(ForceIn, PosIn)` of one parsed JSON object member
+%   `Dir=[ForceIn, PosIn]`, every value as an atom.
+%
+%   @error domain_error(script_input, X) for any other member
+
 json_input(D0=[F0, P0], D-in(F, P)) :-
     !,
     maplist(to_atom, [D0, F0, P0], [D, F, P]).
 json_input(X, _) :-
     domain_error(script_input, X).
+
+%!  to_atom(+Text, -Atom) is det.
+%
+%   Atom is Text if Text is an atom, else the atom of the string Text.
 
 to_atom(X, A) :-
     (   atom(X) -> A = X ; atom_string(A, X) ).
@@ -418,8 +601,20 @@ crs_exec_tick(Id, Dirs, ForceIns, PosIns, Json) :-
     maplist(flat_input, Dirs, ForceIns, PosIns, Inputs),
     exec_tick_id(Id, Inputs, Json).
 
+%!  flat_input(+Dir, +ForceIn, +PosIn, -Input) is det.
+%
+%   The input `Dir-in(ForceIn, PosIn)` from atoms or strings, every value
+%   as an atom.
+
 flat_input(D0, F0, P0, D-in(F, P)) :-
     maplist(to_atom, [D0, F0, P0], [D, F, P]).
+
+%!  exec_tick_id(+Id, +Inputs, -Json) is det.
+%
+%   One exec_tick/5 of the stored execution Id with Inputs; stores the new
+%   state and gives its JSON (crs_exec_info_json/2).
+%
+%   @error existence_error(execution, Id)
 
 exec_tick_id(Id, Inputs, Json) :-
     exec_by_id(Id, Exec0),
@@ -446,12 +641,24 @@ crs_exec_info_json(Id, Json) :-
 crs_exec_stop(Id) :-
     retractall(exec_handle(Id, _)).
 
+%!  exec_by_id(+Id, -Exec) is det.
+%
+%   The stored state of execution Id of the handle-based API.
+%
+%   @error type_error(integer, Id)
+%   @error existence_error(execution, Id)
+
 exec_by_id(Id, Exec) :-
     must_be(integer, Id),
     (   exec_handle(Id, Exec)
     ->  true
     ;   existence_error(execution, Id)
     ).
+
+%!  exec_json(+Exec, -Json) is det.
+%
+%   JSON text of the execution state Exec, as described for
+%   crs_exec_info_json/2.
 
 exec_json(Exec, Json) :-
     Exec = exec(_, _, _, _, Tick, _, _, _),
@@ -470,6 +677,11 @@ exec_json(Exec, Json) :-
     maplist(event_text, Evs, ET),
     json_text(_{tick: Tick, status: ST, reason: Reason, skill: SkT, phase: PT,
                 states: SD, commands: CD, active: ActiveDirs, events: ET}, Json).
+
+%!  status_parts(+Status, -StatusName, -Reason) is det.
+%
+%   Split an executor status into `running`, `success` or `fail` and the
+%   text of the failure reason (`null` unless `fail`).
 
 status_parts(running, running, null).
 status_parts(done(success), success, null).
@@ -555,7 +767,7 @@ crs_exec_step(Id, InputCode, Reply) :-
         rt_update(Exec0, Exec)
     ).
 
-%   quiet_tick(!Exec, +Inputs, -Tick) is semidet.
+%!  quiet_tick(!Exec, +Inputs, -Tick) is semidet.
 %
 %   The tick of a running execution in which no direction's state
 %   changes, done in place: what exec_tick/5 gives then is Exec with the
@@ -585,9 +797,20 @@ quiet_tick(Exec, Inputs, Tick) :-
     ;   nb_setarg(6, Cur, States)
     ).
 
+%!  phase_dirs(+Phase, +Stages, -Entries) is det.
+%
+%   The control-skill entries `Dir-cs(...)` that Phase steps: every entry
+%   of stage K of Stages, or the adjusted direction's entry alone.
+
 phase_dirs(stage(K), Stages, Entries) :-
     nth1(K, Stages, stage(_, Entries)).
 phase_dirs(adjust(_, Entry, _, _), _, [Entry]).
+
+%!  quiet_dir(+Variant, +Inputs, +Entry, +States0, -States) is semidet.
+%
+%   Step the direction of Entry with its input from Inputs; true, with
+%   that direction moved to the front of States, only when its state
+%   stays the same. Fails when Inputs lack the direction.
 
 quiet_dir(V, Inputs, D-cs(_, prims(Pos, Force), _, _, _, _), States0, [D-S|Rest]) :-
     memberchk(D-In, Inputs),
@@ -640,7 +863,20 @@ crs_input_code(Dirs, ForceIns, PosIns, Code) :-
         foldl(encode_input, Dirs, ForceIns, PosIns, 0-0, Code-_)
     ).
 
+%!  input_parts(+Input, -Dir, -ForceIn, -PosIn) is det.
+%
+%   The parts of the input `Dir-in(ForceIn, PosIn)`.
+
 input_parts(D-in(F, P), D, F, P).
+
+%!  encode_input(+Dir, +ForceIn, +PosIn, +Acc0, -Acc) is det.
+%
+%   Add the 5-bit digit of one direction (crs_input_code/4) at bit Shift0
+%   of the accumulator `Code0-Shift0`, giving `Code-Shift` with Shift
+%   5 bits further on.
+%
+%   @error domain_error(direction, Dir)
+%   @error domain_error(qualitative_value, V)
 
 encode_input(D, F, P, Code0-Shift0, Code-Shift) :-
     (   dir_code(D, DI) -> true ; domain_error(direction, D) ),
@@ -648,6 +884,15 @@ encode_input(D, F, P, Code0-Shift0, Code-Shift) :-
     (   qual_code(P, PI) -> true ; domain_error(qualitative_value, P) ),
     Code is Code0 + (1 + 9*DI + 3*FI + PI) << Shift0,
     Shift is Shift0 + 5.
+
+%!  decode_inputs(+Code, +Whole, -Inputs) is det.
+%
+%   The inputs `Dir-in(ForceIn, PosIn)` packed in Code, lowest 5 bits
+%   first (crs_input_code/4). Whole is the complete code, for the error.
+%
+%   @error type_error(integer, Whole)
+%   @error domain_error(input_code, Whole) for a negative code or a digit
+%          that names no input
 
 decode_inputs(0, _, Inputs) :-
     !,
@@ -664,16 +909,27 @@ decode_inputs(Code, Whole, [D-in(F, P)|Inputs]) :-
     Rest is Code >> 5,
     decode_inputs(Rest, Whole, Inputs).
 
+%!  dir_code(?Dir, ?Code) is nondet.
+%
+%   Code 0, 1, 2 of the directions d1, d2, d3 in input codes.
+
 dir_code(d1, 0).
 dir_code(d2, 1).
 dir_code(d3, 2).
+
+%!  qual_code(?Value, ?Code) is nondet.
+%
+%   Code 0, 1, 2 of the qualitative values less, suit, more in input
+%   codes.
 
 qual_code(less, 0).
 qual_code(suit, 1).
 qual_code(more, 2).
 
-%   input_digit(?Digit, ?Dir, ?ForceIn, ?PosIn): the 27 digits of
-%   crs_input_code/4 as facts (first-argument indexed), made at load time.
+%!  term_expansion(+Term, -Facts) is semidet.
+%
+%   Expand the marker `input_digit_table` (of this module only) into the
+%   facts of input_digit/4.
 
 term_expansion(input_digit_table, Facts) :-
     findall(input_digit(Digit, D, F, P),
@@ -684,10 +940,28 @@ term_expansion(input_digit_table, Facts) :-
             ),
             Facts).
 
+%!  input_digit(?Digit, ?Dir, ?ForceIn, ?PosIn) is nondet.
+%
+%   The 27 digits of crs_input_code/4 as facts (first-argument indexed),
+%   made at load time by term_expansion/2.
+
 input_digit_table.
+
+%!  rt_key(+Id, -Key) is det.
+%
+%   Key, the atom `crs_rt_exec_<Id>`, names the global variable that holds
+%   execution Id of the real-time API.
 
 rt_key(Id, Key) :-
     atom_concat(crs_rt_exec_, Id, Key).
+
+%!  rt_exec(+Id, -Exec) is det.
+%
+%   The stored exec/8 term of execution Id of the real-time API (the
+%   stored term itself, so it can be updated with nb_setarg/3).
+%
+%   @error type_error(integer, Id)
+%   @error existence_error(execution, Id)
 
 rt_exec(Id, Exec) :-
     must_be(integer, Id),
@@ -697,10 +971,12 @@ rt_exec(Id, Exec) :-
     ;   existence_error(execution, Id)
     ).
 
-%   rt_update(!Stored, +Exec): make the stored exec/8 term equal to Exec
-%   by nb_setarg/3 on the arguments (and the arguments of cur/7) that are
-%   not the very same term. Exec was built by exec_tick/5 from Stored, so
-%   what did not change is shared and is not copied.
+%!  rt_update(!Stored, +Exec) is det.
+%
+%   Make the stored exec/8 term equal to Exec by nb_setarg/3 on the
+%   arguments (and the arguments of cur/7) that are not the very same
+%   term. Exec was built by exec_tick/5 from Stored, so what did not
+%   change is shared and is not copied.
 
 rt_update(Stored, Exec) :-
     (   same_term(Stored, Exec)
@@ -717,6 +993,11 @@ rt_update(Stored, Exec) :-
     ;   rt_patch_args([1, 2, 3, 4, 5, 6, 7, 8], Stored, Exec)
     ).
 
+%!  rt_patch_args(+ArgIndices, !Stored, +New) is det.
+%
+%   nb_setarg/3 every argument of Stored whose index is in ArgIndices and
+%   that is not the very same term as the argument of New.
+
 rt_patch_args([], _, _).
 rt_patch_args([I|Is], Stored, New) :-
     arg(I, Stored, A0),
@@ -727,10 +1008,12 @@ rt_patch_args([I|Is], Stored, New) :-
     ),
     rt_patch_args(Is, Stored, New).
 
-%   step_reply(+Exec0, +Exec, +Commands, -Reply): the tick number, or the
-%   sections of what changed from Exec0 to Exec. Within one phase of one
-%   skill a command's mode and range stay, so a change of state sends the
-%   outputs alone (section o); a new phase sends the commands whole.
+%!  step_reply(+Exec0, +Exec, +Commands, -Reply) is det.
+%
+%   Reply is the tick number, or the sections of what changed from Exec0
+%   to Exec. Within one phase of one skill a command's mode and range
+%   stay, so a change of state sends the outputs alone (section o); a new
+%   phase sends the commands whole.
 
 step_reply(Exec0, Exec, Commands, Reply) :-
     Exec0 = exec(_, _, _, Cur0, _, _, _, Status0),
@@ -765,10 +1048,21 @@ step_reply(Exec0, Exec, Commands, Reply) :-
         atomic_list_concat([Head|Sections1], '\x1e\', Reply)
     ).
 
+%!  cur_view(+Cur, -Where, -States) is det.
+%
+%   What the reply of crs_exec_step/3 compares in Cur: `Skill-Phase` and
+%   the states sorted; a Cur that is not cur/7 (`none`) gives itself and
+%   [].
+
 cur_view(cur(Skill, _, _, _, Phase, States0, _), Skill-Phase, States) :-
     !,
     msort(States0, States).
 cur_view(Cur, Cur, []).
+
+%!  view_sections(+Exec, -Sections) is det.
+%
+%   Every section of Exec: head, where (w), states (s), commands (c) and
+%   events (e), as atoms.
 
 view_sections(Exec, [Head, W, S, C, E]) :-
     head_section(Exec, Head),
@@ -777,6 +1071,11 @@ view_sections(Exec, [Head, W, S, C, E]) :-
     exec_commands(Exec, Commands),
     commands_section(Commands, C),
     events_section(Exec, E).
+
+%!  head_section(+Exec, -Head) is det.
+%
+%   The head section `Tick US Status US Reason` of Exec; Reason is ''
+%   unless the status is fail.
 
 head_section(Exec, Head) :-
     Exec = exec(_, _, _, _, Tick, _, _, Status),
@@ -787,6 +1086,11 @@ head_section(Exec, Head) :-
     ),
     atomic_list_concat([Tick, ST, Reason], '\x1f\', Head).
 
+%!  where_section(+Exec, -Section) is det.
+%
+%   The section `w US Skill US Phase {US Dir}` of Exec, with the
+%   directions the next tick steps.
+
 where_section(Exec, Section) :-
     exec_where(Exec, Skill, Phase),
     exec_active(Exec, Active),
@@ -795,26 +1099,58 @@ where_section(Exec, Section) :-
     pairs_keys(Active, Dirs),
     atomic_list_concat([w, SkT, PT|Dirs], '\x1f\', Section).
 
+%!  states_section(+Exec, -Section) is det.
+%
+%   The section `s {US Dir US State}` of Exec.
+
 states_section(Exec, Section) :-
     exec_states(Exec, States),
     foldl(state_fields, States, Fields, []),
     atomic_list_concat([s|Fields], '\x1f\', Section).
 
+%!  state_fields(+DirState, -Fields, ?Tail) is det.
+%
+%   Fields (a difference list ending in Tail) of `Dir-State`: Dir and the
+%   state text.
+
 state_fields(D-S, [D, T|Fs], Fs) :-
     state_text(S, T).
+
+%!  commands_section(+Commands, -Section) is det.
+%
+%   The section `c {US Dir US Mode US Output US PLo US PHi US FLo US FHi}`
+%   of Commands (m, N).
 
 commands_section(Commands, Section) :-
     foldl(command_fields, Commands, Fields, []),
     atomic_list_concat([c|Fields], '\x1f\', Section).
 
+%!  outputs_section(+Commands, -Section) is det.
+%
+%   The section `o {US Dir US Output}` of Commands.
+
 outputs_section(Commands, Section) :-
     foldl(output_fields, Commands, Fields, []),
     atomic_list_concat([o|Fields], '\x1f\', Section).
 
+%!  output_fields(+Command, -Fields, ?Tail) is det.
+%
+%   Fields (a difference list ending in Tail) of `Dir-cmd(...)`: Dir and
+%   the output.
+
 output_fields(D-cmd(_, O, _), [D, O|Fs], Fs).
+
+%!  command_fields(+Command, -Fields, ?Tail) is det.
+%
+%   Fields (a difference list ending in Tail) of `Dir-cmd(...)`: Dir,
+%   mode, output and the range PLo, PHi (m), FLo, FHi (N).
 
 command_fields(D-cmd(M, O, range(PLo, PHi, FLo, FHi)),
                [D, M, O, PLo, PHi, FLo, FHi|Fs], Fs).
+
+%!  events_section(+Exec, -Section) is det.
+%
+%   The section `e {US Event}` of the events of the last tick of Exec.
 
 events_section(Exec, Section) :-
     exec_tick_events(Exec, Evs),
@@ -858,9 +1194,18 @@ crs_kb_json(Json) :-
                  frame: "T: origin hole centre on the top surface of part_a; z (d2) hole axis out of the hole; x (d1) toward the approach landmark; y (d3) = z cross x" },
               Json).
 
+%!  attrs_dict(+Attrs, -Dict) is det.
+%
+%   Dict of the knowledge-base attribute list Attrs: each `Key(Value)`
+%   as Key: Value.
+
 attrs_dict(Attrs, Dict) :-
     maplist(attr_pair, Attrs, Pairs),
     dict_pairs(Dict, _, Pairs).
+
+%!  attr_pair(+Attr, -Pair) is det.
+%
+%   Pair `Key-Value` of the attribute `Key(Value)`.
 
 attr_pair(Attr, K-V) :-
     Attr =.. [K, V0],
@@ -873,9 +1218,21 @@ attr_pair(Attr, K-V) :-
                  *             JSON             *
                  *******************************/
 
+%!  json_text_term(+String, -JSON) is det.
+%
+%   Parse the JSON text String into classic json/1 terms
+%   (atom_json_term/3).
+%
+%   @error syntax_error(json(...)) for bad JSON
+
 json_text_term(S, JSON) :-
     atom_string(A, S),
     atom_json_term(A, JSON, []).
+
+%!  json_text(+Term, -Json) is det.
+%
+%   Json (an atom) is Term (dicts, lists, atoms, numbers) written as JSON
+%   on one line.
 
 json_text(Term, Json) :-
     with_output_to(atom(Json), json_write_dict(current_output, Term, [width(0)])).
