@@ -118,6 +118,10 @@ exec_tick(Exec0, Inputs, Exec, Commands, Status) :-
         exec_status(Exec, Status)
     ).
 
+%!  finish_tick(+Exec0, -Exec) is det.
+%
+%   End a tick: put the tick events, collected newest first, in order.
+
 finish_tick(exec(V, T, P, C, Tick, Evs, TEvs0, St), exec(V, T, P, C, Tick, Evs, TEvs, St)) :-
     reverse(TEvs0, TEvs).
 
@@ -197,6 +201,13 @@ exec_commands(exec(V, _, _, Cur, _, _, _, _), Commands) :-
     ;   Commands = []
     ).
 
+%!  dir_command(+Variant, +States, +Ranges, +Entry, -Command) is det.
+%
+%   The command `Dir-cmd(Mode, Output, Range)` of the control-skill entry
+%   Entry at its direction's state in States: Output is the output of the
+%   primitive that Mode selects, Range that direction's
+%   `range(PLo, PHi, FLo, FHi)` (m, N) from Ranges.
+
 dir_command(V, States, Ranges, D-cs(_, prims(Pos, Force), Mode, _, _, _),
             D-cmd(Mode, Out, Range)) :-
     memberchk(D-State, States),
@@ -207,6 +218,11 @@ dir_command(V, States, Ranges, D-cs(_, prims(Pos, Force), Mode, _, _, _),
     ),
     memberchk(D-Range, Ranges).
 
+%!  held_command(+Ranges, +Entry, -Command) is det.
+%
+%   The command `Dir-cmd(Mode, hold, Range)` that holds the direction of
+%   Entry while another direction is adjusted.
+
 held_command(Ranges, D-cs(_, _, Mode, _, _, _), D-cmd(Mode, hold, Range)) :-
     memberchk(D-Range, Ranges).
 
@@ -214,12 +230,29 @@ held_command(Ranges, D-cs(_, _, Mode, _, _, _), D-cmd(Mode, hold, Range)) :-
                  *            STEPPING          *
                  *******************************/
 
+%!  phase_entries(+Cur, +Phase, -Entries) is det.
+%
+%   The control-skill entries `Dir-cs(...)` that Phase of the running
+%   skill Cur steps.
+
 phase_entries(Cur, Phase, Entries) :-
     phase_entries_(Phase, Cur, Entries).
+
+%!  phase_entries_(+Phase, +Cur, -Entries) is det.
+%
+%   As phase_entries/3, indexed on Phase: every entry of stage K, or the
+%   adjusted direction's entry alone.
 
 phase_entries_(stage(K), cur(_, Stages, _, _, _, _, _), Dirs) :-
     nth1(K, Stages, stage(_, Dirs)).
 phase_entries_(adjust(_, Entry, _, _), _, [Entry]).
+
+%!  step_current(+Variant, +Tick, +Inputs, +Cur0, -Cur) is det.
+%
+%   Step every direction of the current phase of the running skill Cur0
+%   with its input from Inputs (step_dir/7).
+%
+%   @error existence_error(input, Dir), domain_error(qualitative_value, V)
 
 step_current(V, Tick, Inputs, Cur0, Cur) :-
     Cur0 = cur(S, Stages, G, R, Phase, States0, N),
@@ -227,12 +260,25 @@ step_current(V, Tick, Inputs, Cur0, Cur) :-
     foldl(step_dir(V, Tick, Inputs, Phase), Entries, States0, States),
     Cur = cur(S, Stages, G, R, Phase, States, N).
 
+%!  step_dir(+Variant, +Tick, +Inputs, +Phase, +Entry, +States0, -States) is det.
+%
+%   One step of the control-skill product of Entry's direction; States is
+%   States0 with that direction's new state moved to the front.
+
 step_dir(V, Tick, Inputs, Phase, D-cs(CS, prims(Pos, Force), _, _, _, _), States0, States) :-
     input_for(Tick, Inputs, D, CS, Phase, In),
     selectchk(D-S0, States0, Rest),
     cs_step(V, Pos, Force, S0, In, S, _),
     States = [D-S|Rest1],
     Rest1 = Rest.
+
+%!  input_for(+Tick, +Inputs, +Dir, +CS, +Phase, -Input) is det.
+%
+%   The input `in(ForceIn, PosIn)` of direction Dir (stepped by control
+%   skill CS) in Inputs. Phase is not used.
+%
+%   @error existence_error(input, Dir) if Inputs lack Dir
+%   @error domain_error(qualitative_value, In) for a bad input
 
 input_for(Tick, Inputs, D, CS, _Phase, in(F, P)) :-
     (   memberchk(D-In, Inputs)
@@ -247,6 +293,11 @@ input_for(Tick, Inputs, D, CS, _Phase, in(F, P)) :-
         throw(error(existence_error(input, D), context(exec_tick/5, Msg)))
     ).
 
+%!  qualitative(@Value) is semidet.
+%
+%   True when Value is an atom that is a qualitative input (more, suit,
+%   less).
+
 qualitative(X) :-
     atom(X),
     fsa_input(X).
@@ -255,8 +306,11 @@ qualitative(X) :-
                  *            SETTLING          *
                  *******************************/
 
-%   settle(+Exec0, +Count, -Exec): apply the end-of-stage rules until the
-%   running phase has not ended (or the task is done).
+%!  settle(+Exec0, +Count, -Exec) is det.
+%
+%   Apply the end-of-stage rules until the running phase has not ended
+%   (or the task is done). Count is the rules applied so far in this
+%   tick; past 32 the skill fails with `settle_limit`.
 
 settle(Exec0, Count, Exec) :-
     Exec0 = exec(_, _, _, Cur, _, _, _, Status),
@@ -271,7 +325,10 @@ settle(Exec0, Count, Exec) :-
     ;   Exec = Exec0
     ).
 
-%   phase_end(+Exec0, +Phase, -Exec) is semidet: fails if Phase has not ended.
+%!  phase_end(+Exec0, +Phase, -Exec) is semidet.
+%
+%   Apply the rule for the end of Phase (a stage or an adjustment; see
+%   the module comment). Fails if Phase has not ended.
 
 phase_end(Exec0, stage(K), Exec) :-
     Exec0 = exec(_, _, _, Cur, _, _, _, _),
@@ -319,6 +376,11 @@ phase_end(Exec0, adjust(D, Entry, Queue, K), Exec) :-
     ->  fail_skill(Exec0, adjust_failed(D, CS, S), Exec)
     ).
 
+%!  dir_ended(+States, +Entry) is semidet.
+%
+%   True when the state of Entry's direction in States is in its success
+%   or fail set.
+
 dir_ended(States, D-cs(_, _, _, _, Success, Fail)) :-
     memberchk(D-S, States),
     (   memberchk(S, Success)
@@ -326,23 +388,49 @@ dir_ended(States, D-cs(_, _, _, _, Success, Fail)) :-
     ;   memberchk(S, Fail)
     ).
 
+%!  dir_failed(+States, +Entry) is semidet.
+%
+%   True when the state of Entry's direction in States is in its fail
+%   set.
+
 dir_failed(States, D-cs(_, _, _, _, _, Fail)) :-
     memberchk(D-S, States),
     memberchk(S, Fail).
 
+%!  stage_final(+Dirs, +States, -Final) is det.
+%
+%   Final is `Dir-State` of every direction of the stage entries Dirs, in
+%   stage order.
+
 stage_final(Dirs, States, Final) :-
     findall(D-S, ( member(D-_, Dirs), memberchk(D-S, States) ), Final).
+
+%!  stage_accepts(+Dirs, +States) is semidet.
+%
+%   True when the stage of entries Dirs may start from States: every
+%   direction's state is in its initial set or is `[msl,msl]`.
 
 stage_accepts(Dirs, States) :-
     forall(member(D-cs(_, _, _, Initial, _, _), Dirs),
            ( memberchk(D-S, States),
              ( S == [msl,msl] ; memberchk(S, Initial) ) )).
 
+%!  goal_holds(+Goal, +States) is semidet.
+%
+%   True when some alternative of Goal (a list of `Dir-Set`) holds in
+%   States: each of its directions has a state in its Set.
+
 goal_holds(Goal, States) :-
     member(Alt, Goal),
     forall(member(D-Set, Alt),
            ( memberchk(D-S, States), memberchk(S, Set) )),
     !.
+
+%!  resume_stage(+Stages, +K, +States, -K1) is semidet.
+%
+%   The stage to resume after an adjustment: K if its initial accepts
+%   States (stage_accepts_known/2), else the first stage that does. Fails
+%   if none does.
 
 resume_stage(Stages, K, States, K1) :-
     (   nth1(K, Stages, stage(_, Dirs)),
@@ -353,12 +441,21 @@ resume_stage(Stages, K, States, K1) :-
     ->  true
     ).
 
+%!  stage_accepts_known(+Dirs, +States) is semidet.
+%
+%   True when every direction of the stage entries Dirs has its state in
+%   States in its initial set (`[msl,msl]` is not accepted unless listed).
+
 stage_accepts_known(Dirs, States) :-
     forall(member(D-cs(_, _, _, Initial, _, _), Dirs),
            ( memberchk(D-S, States), memberchk(S, Initial) )).
 
-%   start_adjust(+Exec0, +K, +Failed, -Exec): every failed direction needs
-%   an adjustment control skill whose initial contains its state.
+%!  start_adjust(+Exec0, +K, +Failed, -Exec) is det.
+%
+%   Adjust the failed entries Failed of stage K one after another: every
+%   failed direction needs an adjustment control skill whose initial
+%   contains its state, else the skill fails; so it does past
+%   adjust_limit/1.
 
 start_adjust(Exec0, K, Failed, Exec) :-
     Exec0 = exec(_, _, _, cur(_, _, _, _, _, States, N), _, _, _, _),
@@ -374,6 +471,12 @@ start_adjust(Exec0, K, Failed, Exec) :-
     ->  fail_skill(Exec0, failed(D, CS, S), Exec)
     ).
 
+%!  adjuster_for(+States, +Failed, -Entry) is semidet.
+%
+%   Entry is the control-skill entry, in the direction of the failed
+%   entry Failed, of the first adjustment skill (adjustment_skills/1)
+%   whose initial set holds that direction's state in States.
+
 adjuster_for(States, D-_, D-cs(ACS, Prims, Mode, I, S, F)) :-
     memberchk(D-State, States),
     adjustment_skills(Names),
@@ -382,6 +485,13 @@ adjuster_for(States, D-_, D-cs(ACS, Prims, Mode, I, S, F)) :-
     control_skill_def(ACS, Mode, I, S, F, Prims),
     memberchk(State, I),
     !.
+
+%!  begin_adjust(+Exec0, +Entry, +Queue, +K, -Exec) is det.
+%
+%   Enter the phase `adjust(Dir, Entry, Queue, K)`: run the adjustment
+%   entry Entry in its direction alone, Queue the adjustments still to do
+%   and K the interrupted stage; counts the adjustment and adds the event
+%   `adjust(Dir, CS, State)`.
 
 begin_adjust(Exec0, Entry, Queue, K, Exec) :-
     Entry = D-cs(CS, _, _, _, _, _),
@@ -392,15 +502,34 @@ begin_adjust(Exec0, Entry, Queue, K, Exec) :-
                  Tick, Evs, TEvs, Status),
     add_event(Exec1, adjust(D, CS, S), Exec).
 
+%!  set_phase(+Exec0, +Phase, -Exec) is det.
+%
+%   Exec is Exec0 with the running skill in Phase.
+
 set_phase(exec(V, T, P, cur(Sk, St, G, R, _, S, N), Tick, Evs, TEvs, Status), Phase,
           exec(V, T, P, cur(Sk, St, G, R, Phase, S, N), Tick, Evs, TEvs, Status)).
+
+%!  add_event(+Exec0, +Event, -Exec) is det.
+%
+%   Add `ev(Tick, Event)` at the current tick to the events and the tick
+%   events (both newest first).
 
 add_event(exec(V, T, P, C, Tick, Evs, TEvs, St), Event,
           exec(V, T, P, C, Tick, [ev(Tick, Event)|Evs], [ev(Tick, Event)|TEvs], St)).
 
+%!  succeed_skill(+Exec0, +Skill, -Exec) is det.
+%
+%   Record that Skill succeeded and start the next pending skill (or end
+%   the task with success).
+
 succeed_skill(Exec0, Skill, Exec) :-
     add_event(Exec0, success(Skill), Exec1),
     next_skill(Exec1, Exec).
+
+%!  fail_skill(+Exec0, +Why, -Exec) is det.
+%
+%   End the task as failed: the running skill fails for reason Why; the
+%   status becomes `done(fail(skill_failed(Skill, Why)))`.
 
 fail_skill(Exec0, Why, Exec) :-
     Exec0 = exec(V, T, P, Cur, Tick, Evs, TEvs, _),
@@ -413,6 +542,12 @@ fail_skill(Exec0, Why, Exec) :-
     Exec1 = exec(_, _, _, _, _, Evs1, TEvs1, _),
     Exec = exec(V, T, P, none, Tick, [ev(Tick, done(fail(Reason)))|Evs1],
                 [ev(Tick, done(fail(Reason)))|TEvs1], done(fail(Reason))).
+
+%!  next_skill(+Exec0, -Exec) is det.
+%
+%   Start the first pending skill, every direction it uses at
+%   `[msl,msl]` with its ranges from the knowledge base, in its first
+%   stage; with none pending the task ends with `done(success)`.
 
 next_skill(exec(V, T, Pending, _, Tick, Evs, TEvs, _), Exec) :-
     (   Pending = [skill(Name, Stages, Goal)|Rest]
@@ -427,6 +562,11 @@ next_skill(exec(V, T, Pending, _, Tick, Evs, TEvs, _), Exec) :-
     ;   Exec0 = exec(V, T, [], none, Tick, Evs, TEvs, done(success)),
         add_event(Exec0, done(success), Exec)
     ).
+
+%!  skill_dirs(+Stages, -Dirs) is det.
+%
+%   Dirs are the directions used by some stage of Stages, without
+%   duplicates, in order of first use.
 
 skill_dirs(Stages, Ds) :-
     findall(D, ( member(stage(_, Dirs), Stages), member(D-_, Dirs) ), Ds0),
@@ -456,6 +596,12 @@ dry_run(Task, Variant, Script, Trace) :-
     Trace = [start(Skill0, Phase0, Cmds0, Evs0)|Ticks],
     dry_ticks(Script, Exec0, Ticks).
 
+%!  dry_ticks(+Script, +Exec0, -Trace) is det.
+%
+%   The trace items of dry_run/4 from Exec0 on: one tick item per script
+%   tick while the task runs, then `result(Result)`, or
+%   `result(fail(script_exhausted))` when Script ends first.
+
 dry_ticks(Script, Exec0, Trace) :-
     exec_status(Exec0, Status),
     (   Status = done(Result)
@@ -471,8 +617,10 @@ dry_ticks(Script, Exec0, Trace) :-
     ;   Trace = [result(fail(script_exhausted))]
     ).
 
-%   The states of the directions stepped in this tick, right after the
-%   step (before any switch or skill change of the tick).
+%!  stepped_states(+Exec0, +Inputs, -States) is det.
+%
+%   The states `Dir-[F,P]` of the directions stepped in this tick, right
+%   after the step (before any switch or skill change of the tick).
 
 stepped_states(Exec0, Inputs, States) :-
     Exec0 = exec(V, _, _, Cur0, Tick0, _, _, _),
