@@ -36,6 +36,11 @@ dimension and range computed from it; kb_reset/0 restores the defaults.
 :- use_module(library(apply)).
 :- use_module(skill_lang).
 
+%!  param_override(?Key, ?Value) is nondet.
+%
+%   The scenario's value of parameter Key, set by kb_set_param/2 (at most
+%   one per key); kb_reset/0 drops them all.
+
 :- dynamic param_override/2.
 
 %!  param_default(?Key, ?Value, ?Type) is nondet.
@@ -104,6 +109,14 @@ kb_set_param(Key, Value) :-
 kb_reset :-
     retractall(param_override(_, _)).
 
+%!  check_param(+Type, +Key, +Value, -Value1) is det.
+%
+%   Value1 is Value of parameter Key checked against Type (see
+%   param_default/3) with its numbers as floats.
+%
+%   @error instantiation_error if Value is unbound
+%   @error domain_error(Type, Value), the message naming Key, otherwise
+
 check_param(Type, Key, Value, Value1) :-
     (   var(Value)
     ->  throw(error(instantiation_error, context(kb_set_param/2, Key)))
@@ -113,6 +126,11 @@ check_param(Type, Key, Value, Value1) :-
         format(atom(Msg), 'parameter ~w must be ~w', [Key, Desc]),
         throw(error(domain_error(Type, Value), context(kb_set_param/2, Msg)))
     ).
+
+%!  param_ok(+Type, +Value, -Floats) is semidet.
+%
+%   True when Value is of parameter type Type; Floats is Value with every
+%   number as a float.
 
 param_ok(positive, V, F) :-
     number(V), V > 0, F is float(V).
@@ -124,6 +142,10 @@ param_ok(triple, L, Fs) :-
 param_ok(interval, [Lo, Hi], [FLo, FHi]) :-
     number(Lo), number(Hi), Lo >= 0, Lo =< Hi,
     FLo is float(Lo), FHi is float(Hi).
+
+%!  type_desc(?Type, ?Description) is nondet.
+%
+%   Description (an atom for error messages) of each parameter type.
 
 type_desc(positive, 'a number > 0').
 type_desc(nonneg, 'a number >= 0').
@@ -174,6 +196,10 @@ functional_element(part_b, shaft, shaft,
 functional_element(part_b, shaft_bottom, shaft_bottom,
                    [ shape(square), side_mm(Side) ]) :-
     kb_param(peg_diameter_mm, Side).
+
+%!  hole_side_mm(-Side) is det.
+%
+%   Side (mm) of the square hole: the peg side plus the clearance.
 
 hole_side_mm(Side) :-
     kb_param(peg_diameter_mm, P),
@@ -241,6 +267,12 @@ landmark_range(Landmark, Dir, Lo, Hi) :-
         Hi is HiMm / 1000.0
     ;   existence_error(landmark_range, Landmark-Dir)
     ).
+
+%!  range_mm(+Landmark, +Dir, -Lo, -Hi) is semidet.
+%
+%   The position range [Lo, Hi] in millimetres along Dir of T for
+%   Landmark, as listed for landmark_range/4. Fails for a pair that has
+%   no range.
 
 range_mm(work, d2, Lo, Hi) :-
     kb_param(chamfer_mm, Ch),
