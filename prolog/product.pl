@@ -79,6 +79,11 @@ stage_step(Variant, [prims(Pos, Force)|Prims], [S0|States0], [I|Inputs],
 stage_output(Variant, Prims, States, Outputs) :-
     maplist(dir_output(Variant), Prims, States, Outputs).
 
+%!  dir_output(+Variant, +Prims, +State, -Output) is det.
+%
+%   The output `out(ForceOut, PosOut)` of one direction, its primitives
+%   `prims(PosPrim, ForcePrim)`, at State (cs_output/5).
+
 dir_output(Variant, prims(Pos, Force), S, O) :-
     cs_output(Variant, Pos, Force, S, O).
 
@@ -94,6 +99,13 @@ reachable(Step, Inputs, Start, States, Transitions) :-
     list_to_assoc([Start-true], Seen0),
     bfs([Start], Step, Inputs, Seen0, States, Transitions).
 
+%!  bfs(+Queue, :Step, +Inputs, +Seen0, -States, -Transitions) is det.
+%
+%   Breadth-first search for reachable/5: States are the states of Queue
+%   and those found after them, in order; Transitions `t(S0, I, S, O)` of
+%   each state taken from Queue for every input. Seen0 is an assoc of the
+%   states already queued.
+
 bfs([], _, _, _, [], []).
 bfs([S0|Queue0], Step, Inputs, Seen0, [S0|States], Transitions) :-
     findall(t(S0, I, S, O), ( member(I, Inputs), call(Step, S0, I, S, O) ), Ts),
@@ -101,6 +113,12 @@ bfs([S0|Queue0], Step, Inputs, Seen0, [S0|States], Transitions) :-
     append(Queue0, New, Queue),
     append(Ts, Transitions1, Transitions),
     bfs(Queue, Step, Inputs, Seen, States, Transitions1).
+
+%!  enqueue(+Transition, +Acc0, -Acc) is det.
+%
+%   Queue the target S of Transition `t(S0, I, S, O)` unless seen: the
+%   accumulator `Seen-New` pairs the assoc of seen states with the open
+%   tail of the difference list of new states.
 
 enqueue(t(_, _, S, _), Seen0-New0, Seen-New) :-
     (   get_assoc(S, Seen0, _)
@@ -127,6 +145,10 @@ product_automaton(Variant, Prims, States, Transitions) :-
     length(Tuple, N),
     findall(Tuple, maplist(member_of(DirInputs), Tuple), Inputs),
     reachable(stage_step(Variant, Prims), Inputs, Start, States, Transitions).
+
+%!  member_of(+List, ?X) is nondet.
+%
+%   member/2 with the arguments swapped, for maplist/2.
 
 member_of(List, X) :-
     member(X, List).
