@@ -165,10 +165,11 @@ expand_skill_term(adjustment_skill(CS), File, Line,
                   skill_lang:adjust_decl(CS, File, Line)) :-
     must_be(callable, CS).
 
-%!  check_no_clash(+What, +Name/Arity, +File) is det.
+%!  check_no_clash(+What, +PI, +File) is det.
 %
 %   Throw `permission_error(modify, skill, Name/Arity)` if another file
-%   already defines Name/Arity in the store part What.
+%   already defines the predicate indicator PI (`Name/Arity`) in the
+%   store part What.
 
 check_no_clash(What, Name/Arity, File) :-
     functor(Head, Name, Arity),
@@ -178,6 +179,11 @@ check_no_clash(What, Name/Arity, File) :-
         throw(error(permission_error(modify, skill, Name/Arity), context(skill_lang:(:=>)/2, Msg)))
     ;   true
     ).
+
+%!  stored(?What, ?Head, ?File, ?Line) is nondet.
+%
+%   Head is stored in the store part What (`rule`, `control_skill` or
+%   `goal`) from File at Line.
 
 stored(rule, Head, File, Line) :-
     rule_decl(Head, _, File, Line).
@@ -245,6 +251,10 @@ check_state_set(Set) :-
     ;   domain_error(state_set, Set)
     ).
 
+%!  known_pair(@Pair) is semidet.
+%
+%   True when Pair is a state `[F,P]` with F and P among m, s, l.
+
 known_pair(Pair) :-
     nonvar(Pair),
     Pair = [F,P],
@@ -265,10 +275,19 @@ check_goal_spec(Goal) :-
     ;   domain_error(skill_goal, Goal)
     ).
 
+%!  goal_alternative(@Alt) is semidet.
+%
+%   True when Alt is a non-empty list of goal items (goal_item/1).
+
 goal_alternative(Alt) :-
     is_list(Alt),
     Alt \== [],
     maplist(goal_item, Alt).
+
+%!  goal_item(@Item) is semidet.
+%
+%   True when Item is `Dir-Spec` with Spec a list of states or
+%   `initial(CS)`, `success(CS)` or `fail(CS)` of a control skill CS.
 
 goal_item(Item) :-
     nonvar(Item),
@@ -327,6 +346,11 @@ control_skill_where(CS, Dir, File:Line) :-
     once(rule_decl(CS, Body, File, Line)),
     primitive_pair(Body, _, _, Dir).
 
+%!  primitive_pair(+Body, -PosPrim, -ForcePrim, -Dir) is semidet.
+%
+%   True when Body is the product `A * B` of one position and one force
+%   primitive (in either order) in the same direction Dir.
+
 primitive_pair(A * B, Pos, Force, Dir) :-
     prim_call(A, QA, PA, DA),
     prim_call(B, QB, PB, DB),
@@ -337,6 +361,11 @@ primitive_pair(A * B, Pos, Force, Dir) :-
     ;   QA == force, QB == position
     ->  Pos = PB, Force = PA
     ).
+
+%!  prim_call(+Call, -Quantity, -Prim, -Dir) is semidet.
+%
+%   True when Call is `Prim(Dir)` for a control primitive Prim of
+%   Quantity (`position` or `force`); Dir may be unbound.
 
 prim_call(Call, Quantity, Prim, Dir) :-
     compound(Call),
@@ -352,8 +381,20 @@ skill_goal_def(Skill, Goal) :-
     once(goal_decl(Skill, Spec, _, _)),
     maplist(resolve_alternative, Spec, Goal).
 
+%!  resolve_alternative(+Alt, -Resolved) is det.
+%
+%   Resolve every item of a goal alternative (resolve_item/2).
+
 resolve_alternative(Alt, Resolved) :-
     maplist(resolve_item, Alt, Resolved).
+
+%!  resolve_item(+Item, -Resolved) is det.
+%
+%   Resolve the goal item `Dir-Spec` to `Dir-States`: a list Spec stays,
+%   `initial(CS)`, `success(CS)` or `fail(CS)` becomes that set of the
+%   control skill CS.
+%
+%   @error existence_error(control_skill, CS) if CS is not one
 
 resolve_item(Dir-Spec, Dir-States) :-
     (   is_list(Spec)
@@ -365,6 +406,10 @@ resolve_item(Dir-Spec, Dir-States) :-
         ),
         set_by_name(Which, I, S, F, States)
     ).
+
+%!  set_by_name(+Which, +Initial, +Success, +Fail, -Set) is det.
+%
+%   Set is the one of Initial, Success and Fail that Which names.
 
 set_by_name(initial, I, _, _, I).
 set_by_name(success, _, S, _, S).
@@ -412,6 +457,15 @@ reduce(Process, Tree) :-
     must_be(callable, Process),
     reduce_body(Process, 0, [], Tree, _Level).
 
+%!  reduce(+P, +Depth, +Chain, -Tree, -Level) is det.
+%
+%   Reduce the named process or primitive call P at rule depth Depth;
+%   Chain lists the processes reduced above P, innermost first. Level is
+%   0 for primitives, 1 for a stage, 2 for a skill, 3 for a task.
+%
+%   @error existence_error(skill, P) if P has no rule
+%   @error resource_error(reduction_depth) past reduce_depth_limit/1
+
 reduce(P, Depth, Chain, Tree, Level) :-
     reduce_depth_limit(Max),
     (   Depth > Max
@@ -430,6 +484,11 @@ reduce(P, Depth, Chain, Tree, Level) :-
     ;   existence_error(skill, P)
     ).
 
+%!  check_prim_dir(+P, @Dir) is det.
+%
+%   Throw `domain_error(direction, Dir)` unless the direction Dir of the
+%   primitive call P is unbound or one of d1, d2, d3.
+
 check_prim_dir(P, Dir) :-
     (   var(Dir)
     ->  true
@@ -437,6 +496,16 @@ check_prim_dir(P, Dir) :-
     ->  true
     ;   throw(error(domain_error(direction, Dir), context(skill_lang:reduce/2, P)))
     ).
+
+%!  reduce_body(+Body, +Depth, +Chain, -Tree, -Level) is det.
+%
+%   Reduce a rule body (or a process): a concatenation `>>` (Level 2 if
+%   its elements are stages, else 3), a product `*` (product_level/3) or
+%   a named process (reduce/5).
+%
+%   @error instantiation_error if Body is unbound
+%   @error domain_error(product_of_control_skills, Body) for a product
+%          of skills
 
 reduce_body(Body, Depth, Chain, Tree, Level) :-
     (   var(Body)
@@ -465,8 +534,20 @@ reduce_body(Body, Depth, Chain, Tree, Level) :-
     ;   reduce(Body, Depth, Chain, Tree, Level)
     ).
 
+%!  reduce_elem(+Depth, +Chain, +Elem, -Tree, -Level) is det.
+%
+%   reduce_body/5 with the element last but two, for maplist/5.
+
 reduce_elem(Depth, Chain, Elem, Tree, Level) :-
     reduce_body(Elem, Depth, Chain, Tree, Level).
+
+%!  product_level(+Body, +Levels, -Level) is det.
+%
+%   Level of the product Body from the Levels of its factors: 0 for a
+%   product of primitives, 1 for a product of control skills.
+%
+%   @error domain_error(product_of_control_skills, Body) if it mixes
+%          primitives and control skills
 
 product_level(Body, Levels, Level) :-
     (   maplist(==(0), Levels)
@@ -507,6 +588,12 @@ named_kind(P, Body, BodyLevel, Kind, Level) :-
         Level = BodyLevel
     ).
 
+%!  loop_error(+P, +Chain, +Max) is det.
+%
+%   Throw `resource_error(reduction_depth)` with a message naming the
+%   root process, the depth limit Max and the first processes of the
+%   reduction path.
+
 loop_error(P, Chain, Max) :-
     reverse([P|Chain], Path0),
     (   length(Path0, N), N > 6
@@ -519,9 +606,17 @@ loop_error(P, Chain, Max) :-
            [Root, Max, PathText]),
     throw(error(resource_error(reduction_depth), context(skill_lang:reduce/2, Msg))).
 
+%!  atomic_list_concat_terms(+Terms, +Sep, -Text) is det.
+%
+%   Text (an atom) is the quoted texts of Terms joined by Sep.
+
 atomic_list_concat_terms(Terms, Sep, Text) :-
     maplist(term_text, Terms, Texts),
     atomic_list_concat(Texts, Sep, Text).
+
+%!  term_text(+Term, -Text) is det.
+%
+%   Text (an atom) is Term written quoted.
 
 term_text(T, A) :-
     format(atom(A), '~q', [T]).
@@ -565,6 +660,12 @@ process_plan(Process, task(Process, Skills)) :-
     reduce(Process, Tree),
     tree_skills(Tree, Skills).
 
+%!  tree_skills(+Tree, -Skills) is det.
+%
+%   The skills `skill(Name, Stages, Goal)` of the reduction tree Tree in
+%   order: one skill for a tree of level 2 or less, else the skills of
+%   its elements.
+
 tree_skills(Tree, Skills) :-
     tree_level(Tree, Level),
     (   Level =< 2
@@ -578,6 +679,11 @@ tree_skills(Tree, Skills) :-
     ;   Tree = node(_, skill, _, [Body])
     ->  tree_skills(Body, Skills)
     ).
+
+%!  tree_level(+Tree, -Level) is det.
+%
+%   The level of the reduction tree Tree: 0 a primitive, 1 a stage, 2 a
+%   skill, 3 a task.
 
 tree_level(node(_, Kind, _, Children), Level) :-
     (   Kind == primitive
@@ -596,6 +702,14 @@ tree_level(node(_, Kind, _, Children), Level) :-
         tree_level(Body, Level)
     ).
 
+%!  tree_skill(+Tree, -Skill) is det.
+%
+%   The skill `skill(Name, Stages, Goal)` of a reduction tree of level 2
+%   or less: its goal is the declared one (skill_goal_def/2), else every
+%   direction of the last stage in its success set.
+%
+%   @error domain_error(skill, Name) if the tree has no stage
+
 tree_skill(Tree, skill(Name, Stages, Goal)) :-
     Tree = node(Name, _, _, _),
     tree_stages(Tree, Stages),
@@ -611,10 +725,25 @@ tree_skill(Tree, skill(Name, Stages, Goal)) :-
         Goal = [Alt]
     ).
 
+%!  compound_or_atom_name(@Name) is semidet.
+%
+%   True when Name is callable (an atom or a compound).
+
 compound_or_atom_name(Name) :-
     callable(Name).
 
+%!  success_item(+Entry, -Item) is det.
+%
+%   The goal item `Dir-Success` of a control-skill entry.
+
 success_item(Dir-cs(_, _, _, _, Success, _), Dir-Success).
+
+%!  tree_stages(+Tree, -Stages) is det.
+%
+%   The stages `stage(Label, Dirs)` of the reduction tree Tree in order:
+%   a control skill or a product is one stage.
+%
+%   @error domain_error(stage, P) for a bare primitive
 
 tree_stages(node(P, Kind, _, Children), Stages) :-
     (   Kind == control_skill
@@ -634,6 +763,16 @@ tree_stages(node(P, Kind, _, Children), Stages) :-
         tree_stages(Body, Stages)
     ).
 
+%!  stages_product(+Label, +Stages, -Stage) is det.
+%
+%   The one stage Label of a product whose factors give the stages
+%   Stages: it holds the entries of all of them.
+%
+%   @error domain_error(product_of_control_skills, Label) if an element
+%          of Stages is not a stage
+%   @error domain_error(distinct_directions, Label) if two entries share
+%          a direction
+
 stages_product(Label, Stages, stage(Label, Dirs)) :-
     (   maplist(single_stage_dirs, Stages, DirLists)
     ->  append(DirLists, Dirs)
@@ -647,7 +786,19 @@ stages_product(Label, Stages, stage(Label, Dirs)) :-
                             'a product across directions needs one control skill per direction')))
     ).
 
+%!  single_stage_dirs(+Stage, -Dirs) is semidet.
+%
+%   Dirs are the control-skill entries of `stage(Label, Dirs)`.
+
 single_stage_dirs(stage(_, Dirs), Dirs).
+
+%!  cs_entry(+CS, -Entry) is det.
+%
+%   The entry `Dir-cs(CS, Prims, Mode, Initial, Success, Fail)` of the
+%   control skill CS in its direction.
+%
+%   @error instantiation_error if CS has no bound direction
+%   @error domain_error(direction, Dir)
 
 cs_entry(CS, Dir-cs(CS, Prims, Mode, I, S, F)) :-
     control_skill_def(CS, Mode, I, S, F, Prims),
