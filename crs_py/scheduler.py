@@ -34,7 +34,6 @@ from typing import Any
 
 from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
-from crs_py.kb import KB_SCENARIO_KEYS  # noqa: F401 - re-exported for crs_py.repl
 from crs_py.session import Session
 from crs_py.trace import RunResult, Step, TickRecord
 
