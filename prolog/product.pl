@@ -2,7 +2,6 @@
           [ cs_step/7,
             cs_output/5,
             stage_step/6,
-            stage_output/4,
             reachable/5,
             product_automaton/4,
             product_state_count/3,
@@ -71,21 +70,6 @@ stage_step(Variant, [prims(Pos, Force)|Prims], [S0|States0], [I|Inputs],
            [S|States], [O|Outputs]) :-
     cs_step(Variant, Pos, Force, S0, I, S, O),
     stage_step(Variant, Prims, States0, Inputs, States, Outputs).
-
-%!  stage_output(+Variant, +Prims, +States, -Outputs) is det.
-%
-%   Outputs of the product across directions at States.
-
-stage_output(Variant, Prims, States, Outputs) :-
-    maplist(dir_output(Variant), Prims, States, Outputs).
-
-%!  dir_output(+Variant, +Prims, +State, -Output) is det.
-%
-%   The output `out(ForceOut, PosOut)` of one direction, its primitives
-%   `prims(PosPrim, ForcePrim)`, at State (cs_output/5).
-
-dir_output(Variant, prims(Pos, Force), S, O) :-
-    cs_output(Variant, Pos, Force, S, O).
 
 %!  reachable(:Step, +Inputs, +Start, -States, -Transitions) is det.
 %
