@@ -16,7 +16,6 @@
             check_mode/1,
             check_state_set/1,
             direction/1,
-            state_in_set/2,
             flatten_op/3
           ]).
 
@@ -299,13 +298,6 @@ goal_item(Item) :-
         memberchk(Which, [initial, success, fail]),
         callable(CS)
     ).
-
-%!  state_in_set(+State, +Set) is semidet.
-%
-%   True if State (an `[F,P]`) is a member of Set.
-
-state_in_set(State, Set) :-
-    memberchk(State, Set).
 
                  /*******************************
                  *            LOOKUP            *
@@ -717,20 +709,12 @@ tree_skill(Tree, skill(Name, Stages, Goal)) :-
     ->  domain_error(skill, Name)
     ;   true
     ),
-    (   compound_or_atom_name(Name),
-        skill_goal_def(Name, Goal0)
+    (   skill_goal_def(Name, Goal0)
     ->  Goal = Goal0
     ;   last(Stages, stage(_, Dirs)),
         maplist(success_item, Dirs, Alt),
         Goal = [Alt]
     ).
-
-%!  compound_or_atom_name(@Name) is semidet.
-%
-%   True when Name is callable (an atom or a compound).
-
-compound_or_atom_name(Name) :-
-    callable(Name).
 
 %!  success_item(+Entry, -Item) is det.
 %
