@@ -783,8 +783,8 @@ crs_exec_step(Id, InputCode, Reply) :-
 
 quiet_tick(Exec, Inputs, Tick) :-
     Exec = exec(V, _, _, Cur, Tick0, _, TEvs, running),
-    Cur = cur(_, Stages, _, _, Phase, States0, _),
-    phase_dirs(Phase, Stages, Entries),
+    Cur = cur(_, _, _, _, Phase, States0, _),
+    phase_entries(Cur, Phase, Entries),
     foldl(quiet_dir(V, Inputs), Entries, States0, States),
     Tick is Tick0 + 1,
     nb_setarg(5, Exec, Tick),
@@ -796,15 +796,6 @@ quiet_tick(Exec, Inputs, Tick) :-
     ->  true
     ;   nb_setarg(6, Cur, States)
     ).
-
-%!  phase_dirs(+Phase, +Stages, -Entries) is det.
-%
-%   The control-skill entries `Dir-cs(...)` that Phase steps: every entry
-%   of stage K of Stages, or the adjusted direction's entry alone.
-
-phase_dirs(stage(K), Stages, Entries) :-
-    nth1(K, Stages, stage(_, Entries)).
-phase_dirs(adjust(_, Entry, _, _), _, [Entry]).
 
 %!  quiet_dir(+Variant, +Inputs, +Entry, +States0, -States) is semidet.
 %

@@ -8,6 +8,7 @@
             exec_where/3,
             exec_states/2,
             exec_active/2,
+            phase_entries/3,
             dry_run/4,
             adjust_limit/1
           ]).
