@@ -1199,11 +1199,7 @@ attrs_dict(Attrs, Dict) :-
 %   Pair `Key-Value` of the attribute `Key(Value)`.
 
 attr_pair(Attr, K-V) :-
-    Attr =.. [K, V0],
-    (   atom(V0)
-    ->  V = V0
-    ;   V = V0
-    ).
+    Attr =.. [K, V].
 
                  /*******************************
                  *             JSON             *
