@@ -140,13 +140,8 @@ class World:
         self.scenario = scenario
         self.kb = kb
         self.spec = part_specs(kb)
-        ratio = scenario.physics_hz / scenario.control_hz
-        if scenario.physics_hz <= 0 or scenario.control_hz <= 0 or abs(ratio - round(ratio)) > 1e-9:
-            raise SimError(
-                f"physics_hz ({scenario.physics_hz}) must be a positive multiple of"
-                f" control_hz ({scenario.control_hz})"
-            )
-        self.steps_per_tick = int(round(ratio))
+        # A Scenario is validated when built: physics_hz is a whole multiple of control_hz.
+        self.steps_per_tick = scenario.steps_per_tick
         self.dt_s = 1.0 / scenario.physics_hz
         self.rng = np.random.default_rng(scenario.seed)
         if gui and sys.platform.startswith("linux") and not (
