@@ -145,26 +145,26 @@ run_options(Options, Variant, Seed, Overrides, World, Limit) :-
 run_option(Option, Opts0, Opts) :-
     (   var(Option)
     ->  instantiation_error(Option)
-    ;   run_option_(Option, Opts0, Opts0, Opts)
+    ;   run_option_(Option, Opts0, Opts)
     ->  true
     ;   domain_error(run_option, Option)
     ).
 
-%!  run_option_(+Option, +Opts0, +Opts0, -Opts) is semidet.
+%!  run_option_(+Option, +Opts0, -Opts) is semidet.
 %
 %   One valid option; fails for an unknown or bad one.
 
-run_option_(fsa(V), _, opts(_, S, O, W, L), opts(V, S, O, W, L)) :-
+run_option_(fsa(V), opts(_, S, O, W, L), opts(V, S, O, W, L)) :-
     memberchk(V, [new, legacy]).
-run_option_(seed(N), _, opts(V, _, O, W, L), opts(V, N, O, W, L)) :-
+run_option_(seed(N), opts(V, _, O, W, L), opts(V, N, O, W, L)) :-
     integer(N),
     N >= 0.
-run_option_(set(K, X), _, opts(V, S, O, W, L), opts(V, S, [[K, X]|O], W, L)) :-
+run_option_(set(K, X), opts(V, S, O, W, L), opts(V, S, [[K, X]|O], W, L)) :-
     atom(K),
     ground(X).
-run_option_(world(W), _, opts(V, S, O, _, L), opts(V, S, O, W, L)) :-
+run_option_(world(W), opts(V, S, O, _, L), opts(V, S, O, W, L)) :-
     memberchk(W, [fresh, continue]).
-run_option_(time_limit(T), _, opts(V, S, O, W, _), opts(V, S, O, W, T)) :-
+run_option_(time_limit(T), opts(V, S, O, W, _), opts(V, S, O, W, T)) :-
     number(T),
     T > 0.
 
