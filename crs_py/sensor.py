@@ -26,7 +26,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SensorFault
-from crs_py.frames import AXIS, TaskFrames, cross3, inverse, shift_wrench
+from crs_py.frames import AXIS, TaskFrames, cross3, inverse, rotate_wrench, shift_wrench
 
 if TYPE_CHECKING:
     from crs_py.robot import RobotLibrary
@@ -191,8 +191,7 @@ class Sensor:
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
             F_S = np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool)
-            R_TS = (X_TTool @ lib.X_ToolS)[:3, :3]
-            F_T_about_S = np.concatenate([R_TS @ F_S[:3], R_TS @ F_S[3:]])
+            F_T_about_S = rotate_wrench((X_TTool @ lib.X_ToolS)[:3, :3], F_S)
             p_STool_T = -X_TTool[:3, :3] @ lib.X_ToolS[:3, 3]
             F_T = shift_wrench(F_T_about_S, p_STool_T)
             self._last_F = F_T.copy()
