@@ -58,11 +58,11 @@ SEEDS: tuple[tuple[float, ...], ...] = (
 class ArmKinematics:
     """Inverse and forward kinematics of the xArm6 on a private PyBullet client.
 
-    Args:
-        X_WB: The arm base pose (the solver works in base coordinates).
+    The private arm's base is at the client's origin, so the solver works in
+    the arm base frame B.
     """
 
-    def __init__(self, X_WB: Mat) -> None:
+    def __init__(self) -> None:
         self.client = p.connect(p.DIRECT)
         cid = self.client
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
@@ -160,7 +160,7 @@ class PyBulletRobot(RobotLibrary):
         self.world = world
         sc = world.scenario
         self._dt = world.steps_per_tick * world.dt_s
-        self._kin = ArmKinematics(world.X_WB)
+        self._kin = ArmKinematics()
         self._q_cmd = list(world.q_start)
         self._q_prev = list(world.q_start)
         self._max_step = max_joint_step_rad

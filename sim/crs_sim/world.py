@@ -171,8 +171,6 @@ class World:
 
         self.block = self._make_block()
         self.arm = self._load_arm(cid)
-        self.shaft = self.arm
-        self.shaft_link = SHAFT_LINK
         self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
         self.start_p_TTool_T = start_p_TTool_T or approach_point_T(kb)
         self.q_start = self._initial_joints()
@@ -240,7 +238,7 @@ class World:
         """Place the arm (with its shaft) at the start pose; start the joint motors there."""
         from crs_sim.pybullet_robot import ArmKinematics
 
-        kin = ArmKinematics(self.X_WB)
+        kin = ArmKinematics()
         try:
             X_WTool = self.X_WT @ translation(self.start_p_TTool_T)
             q = kin.solve(inverse(self.X_WB) @ X_WTool @ inverse(self.X_FlangeTool), None)
@@ -296,10 +294,6 @@ class World:
         """The flange (link6) pose from the arm's joint state, ``X_WF``."""
         ls = p.getLinkState(self.arm, FLANGE_LINK, computeForwardKinematics=True, physicsClientId=self.client)
         return pose_from_pq(ls[4], ls[5])
-
-    def joint_positions(self) -> list[float]:
-        """The six arm joint angles, rad."""
-        return [float(s[0]) for s in p.getJointStates(self.arm, list(ARM_JOINTS), physicsClientId=self.client)]
 
     def shaft_tool_pose_W(self) -> Mat:
         """Ground truth: the real pose of the shaft-bottom centre, ``X_WTool``."""
