@@ -772,7 +772,7 @@ crs_exec_step(Id, InputCode, Reply) :-
 %   The tick of a running execution in which no direction's state
 %   changes, done in place: what exec_tick/5 gives then is Exec with the
 %   tick advanced, no tick events and the states list re-ordered as
-%   executor:step_dir/7 leaves it (each stepped direction moved to the
+%   executor:step_dir/6 leaves it (each stepped direction moved to the
 %   front, in stage order), because the phase did not end before the tick
 %   (exec_tick/5 settles every phase that ends), so with the same states
 %   it does not end now. Fails, changing nothing, when a state would

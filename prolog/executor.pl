@@ -258,30 +258,28 @@ phase_entries_(adjust(_, Entry, _, _), _, [Entry]).
 step_current(V, Tick, Inputs, Cur0, Cur) :-
     Cur0 = cur(S, Stages, G, R, Phase, States0, N),
     phase_entries(Cur0, Phase, Entries),
-    foldl(step_dir(V, Tick, Inputs, Phase), Entries, States0, States),
+    foldl(step_dir(V, Tick, Inputs), Entries, States0, States),
     Cur = cur(S, Stages, G, R, Phase, States, N).
 
-%!  step_dir(+Variant, +Tick, +Inputs, +Phase, +Entry, +States0, -States) is det.
+%!  step_dir(+Variant, +Tick, +Inputs, +Entry, +States0, -States) is det.
 %
 %   One step of the control-skill product of Entry's direction; States is
 %   States0 with that direction's new state moved to the front.
 
-step_dir(V, Tick, Inputs, Phase, D-cs(CS, prims(Pos, Force), _, _, _, _), States0, States) :-
-    input_for(Tick, Inputs, D, CS, Phase, In),
+step_dir(V, Tick, Inputs, D-cs(CS, prims(Pos, Force), _, _, _, _), States0, [D-S|Rest]) :-
+    input_for(Tick, Inputs, D, CS, In),
     selectchk(D-S0, States0, Rest),
-    cs_step(V, Pos, Force, S0, In, S, _),
-    States = [D-S|Rest1],
-    Rest1 = Rest.
+    cs_step(V, Pos, Force, S0, In, S, _).
 
-%!  input_for(+Tick, +Inputs, +Dir, +CS, +Phase, -Input) is det.
+%!  input_for(+Tick, +Inputs, +Dir, +CS, -Input) is det.
 %
 %   The input `in(ForceIn, PosIn)` of direction Dir (stepped by control
-%   skill CS) in Inputs. Phase is not used.
+%   skill CS) in Inputs.
 %
 %   @error existence_error(input, Dir) if Inputs lack Dir
 %   @error domain_error(qualitative_value, In) for a bad input
 
-input_for(Tick, Inputs, D, CS, _Phase, in(F, P)) :-
+input_for(Tick, Inputs, D, CS, in(F, P)) :-
     (   memberchk(D-In, Inputs)
     ->  (   nonvar(In), In = in(F, P), qualitative(F), qualitative(P)
         ->  true
