@@ -122,12 +122,11 @@ check_primitive(Prim) :-
 
 fsa_transition(Variant, Prim, State0, Input, State, Output) :-
     fsa_variant(Variant),
-    primitive(Prim, _, _),
+    primitive(Prim, _, Target),
     fsa_state(State0),
     fsa_input(Input),
     next_state(Variant, State0, Input, State),
-    fsa_output(Variant, Prim, State, Output0),
-    Output = Output0.
+    target_output(Target, State, Output).
 
 %!  next_state(+Variant, +State0, +Input, -State) is det.
 %
@@ -164,9 +163,16 @@ fsa_output(Variant, Prim, State, Output) :-
     fsa_variant(Variant),
     primitive(Prim, _, Target),
     fsa_state(State),
+    target_output(Target, State, Output).
+
+%!  target_output(+Target, +State, -Output) is det.
+%
+%   Output of a primitive with Target on entering State (the table in
+%   the module header).
+
+target_output(Target, State, Output) :-
     out_row(Target, M, S, L, Msl),
-    pick_state(State, M, S, L, Msl, Output0),
-    Output = Output0.
+    pick_state(State, M, S, L, Msl, Output).
 
 %!  out_row(?Target, ?OutM, ?OutS, ?OutL, ?OutMsl) is nondet.
 %
