@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -140,43 +139,68 @@ def shift_wrench(F: Vec, p_PQ: Vec) -> NDArray[np.float64]:
     return np.concatenate([f, tau])
 
 
+def _read_only(X: Mat) -> Mat:
+    """A float copy of ``X`` that cannot be written in place."""
+    out = np.array(X, dtype=float)
+    out.setflags(write=False)
+    return out
+
+
 def rotation_angle(R_AB: Mat) -> float:
     """The angle of a rotation matrix, radians in [0, pi]."""
     c = 0.5 * (float(np.trace(np.asarray(R_AB)[:3, :3])) - 1.0)
     return math.acos(max(-1.0, min(1.0, c)))
 
 
-@dataclass
 class TaskFrames:
     """The transforms between T, Tool and robot base B, as the robot believes them.
 
     ``X_WT`` is the *nominal* task frame (from part a's nominal pose, never the
-    world's true pose). ``X_BTool`` is updated from every pose reading.
+    world's true pose). ``X_WB`` and ``X_WT`` are fixed for the life of the
+    object (read-only copies), so ``X_BT`` and ``X_TB`` are derived once here
+    rather than on every control tick. ``X_BTool`` is updated from every pose
+    reading.
 
-    Attributes:
+    Args:
         X_WB: Robot base in the world.
         X_WT: Nominal task frame in the world.
+        X_BTool: Initial tool pose in the base frame (identity by default).
+
+    Attributes:
         X_BTool: Last known tool pose in the base frame.
     """
 
-    X_WB: Mat
-    X_WT: Mat
-    X_BTool: Mat = field(default_factory=lambda: np.eye(4))
+    def __init__(self, X_WB: Mat, X_WT: Mat, X_BTool: Mat | None = None) -> None:
+        self._X_WB = _read_only(X_WB)
+        self._X_WT = _read_only(X_WT)
+        self._X_BT = _read_only(inverse(self._X_WB) @ self._X_WT)
+        self._X_TB = _read_only(inverse(self._X_BT))
+        self.X_BTool: Mat = np.eye(4) if X_BTool is None else np.array(X_BTool, dtype=float)
+
+    @property
+    def X_WB(self) -> Mat:
+        """Robot base in the world (read-only)."""
+        return self._X_WB
+
+    @property
+    def X_WT(self) -> Mat:
+        """Nominal task frame in the world (read-only)."""
+        return self._X_WT
 
     @property
     def X_BT(self) -> Mat:
-        """Task frame in the robot base."""
-        return inverse(self.X_WB) @ self.X_WT
+        """Task frame in the robot base (read-only)."""
+        return self._X_BT
 
     @property
     def X_TB(self) -> Mat:
-        """Robot base in the task frame."""
-        return inverse(self.X_BT)
+        """Robot base in the task frame (read-only)."""
+        return self._X_TB
 
     @property
     def X_TTool(self) -> Mat:
         """Tool pose in the task frame (from the last update)."""
-        return self.X_TB @ self.X_BTool
+        return self._X_TB @ self.X_BTool
 
     def update(self, X_BTool: Mat) -> None:
         """Record a new tool pose reading (the robot moved)."""
@@ -184,12 +208,12 @@ class TaskFrames:
 
     def tool_in_T(self, X_BTool: Mat) -> Mat:
         """A tool pose in B re-expressed in T."""
-        return self.X_TB @ X_BTool
+        return self._X_TB @ X_BTool
 
     def tool_in_B(self, X_TTool: Mat) -> Mat:
         """A tool pose in T re-expressed in B (what the robot library is commanded)."""
-        return self.X_BT @ X_TTool
+        return self._X_BT @ X_TTool
 
     def vector_B_to_T(self, v_B: Vec) -> NDArray[np.float64]:
         """A free vector (force, velocity) from B's axes into T's axes."""
-        return self.X_TB[:3, :3] @ np.asarray(v_B, dtype=float)
+        return self._X_TB[:3, :3] @ np.asarray(v_B, dtype=float)
