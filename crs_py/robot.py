@@ -97,7 +97,7 @@ class RobotLibrary(ABC):
     @property
     @abstractmethod
     def p_ToolCom_Tool(self) -> Mat:
-        """The tool's centre of mass in the tool frame, m."""
+        """The tool's centre of mass in the tool frame, m (fixed)."""
 
     @property
     @abstractmethod

@@ -126,6 +126,8 @@ class Sensor:
         self._ranges: dict[str, tuple[float, float]] = {}
         self._last_F: NDArray[np.float64] = np.zeros(6)
         self._last_q: dict[str, str] = {}
+        # The tool's centre of mass in S: both frames are fixed on the tool.
+        self._p_SCom_S = (inverse(library.X_ToolS) @ np.append(library.p_ToolCom_Tool, 1.0))[:3]
 
     @property
     def ranges(self) -> dict[str, tuple[float, float]]:
@@ -156,8 +158,7 @@ class Sensor:
         X_BS = X_BTool @ lib.X_ToolS
         R_SB = X_BS[:3, :3].T
         f_S = lib.tool_mass_kg * (R_SB @ lib.gravity_B)
-        p_SCom_S = (inverse(lib.X_ToolS) @ np.append(lib.p_ToolCom_Tool, 1.0))[:3]
-        return np.concatenate([f_S, cross3(p_SCom_S, f_S)])
+        return np.concatenate([f_S, cross3(self._p_SCom_S, f_S)])
 
     def read(self) -> SensorReading:
         """Read pose and wrench, compensate, transform to T and quantise.
