@@ -124,6 +124,8 @@ class Sensor:
         self._max_dropouts = max_dropout_ticks
         self._dropouts = 0
         self._ranges: dict[str, tuple[float, float]] = {}
+        #: ``_ranges`` parsed once for the per-tick loop: (key, axis, is_force, lo, hi).
+        self._slots: tuple[tuple[str, int, bool, float, float], ...] = ()
         self._last_F: NDArray[np.float64] = np.zeros(6)
         self._last_q: dict[str, str] = {}
         # The tool's centre of mass in S: both frames are fixed on the tool.
@@ -151,6 +153,11 @@ class Sensor:
                 raise ParameterError("range", f"{key}: lo {lo} > hi {hi}")
             new[key] = (float(lo), float(hi))
         self._ranges = new
+        slots = []
+        for key, (lo, hi) in new.items():
+            direction, quantity = parse_key(key)
+            slots.append((key, AXIS[direction], quantity == "force", lo, hi))
+        self._slots = tuple(slots)
 
     def gravity_wrench_S(self, X_BTool: NDArray[np.float64]) -> NDArray[np.float64]:
         """The tool's weight as a wrench at the sensor, in S's axes (N, N m)."""
@@ -197,13 +204,11 @@ class Sensor:
             F_T = shift_wrench(F_T_about_S, p_STool_T)
             self._last_F = F_T.copy()
         qual: dict[str, str] = {}
-        for key, (lo, hi) in self._ranges.items():
-            direction, quantity = parse_key(key)
-            i = AXIS[direction]
-            if quantity == "force" and not valid:
+        for key, i, is_force, lo, hi in self._slots:
+            if is_force and not valid:
                 qual[key] = self._last_q.get(key, quantise(F_T[i], lo, hi))
                 continue
-            v = p[i] if quantity == "position" else F_T[i]
+            v = F_T[i] if is_force else p[i]
             qual[key] = quantise(float(v), lo, hi)
         if valid:
             self._last_q = dict(qual)
