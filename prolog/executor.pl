@@ -531,16 +531,16 @@ succeed_skill(Exec0, Skill, Exec) :-
 %   status becomes `done(fail(skill_failed(Skill, Why)))`.
 
 fail_skill(Exec0, Why, Exec) :-
-    Exec0 = exec(V, T, P, Cur, Tick, Evs, TEvs, _),
+    Exec0 = exec(V, T, P, Cur, Tick, _, _, _),
     (   Cur = cur(Skill, _, _, _, _, _, _)
     ->  true
     ;   Skill = none
     ),
     Reason = skill_failed(Skill, Why),
-    add_event(exec(V, T, P, Cur, Tick, Evs, TEvs, running), fail(Skill, Why), Exec1),
+    add_event(Exec0, fail(Skill, Why), Exec1),
     Exec1 = exec(_, _, _, _, _, Evs1, TEvs1, _),
-    Exec = exec(V, T, P, none, Tick, [ev(Tick, done(fail(Reason)))|Evs1],
-                [ev(Tick, done(fail(Reason)))|TEvs1], done(fail(Reason))).
+    add_event(exec(V, T, P, none, Tick, Evs1, TEvs1, done(fail(Reason))),
+              done(fail(Reason)), Exec).
 
 %!  next_skill(+Exec0, -Exec) is det.
 %
