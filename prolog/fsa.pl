@@ -136,9 +136,10 @@ next_state(Variant, State0, Input, State) :-
     row(Variant, State0, More, Suit, Less),
     pick(Input, More, Suit, Less, State).
 
-%!  row(?Variant, ?State0, ?More, ?Suit, ?Less) is nondet.
+%!  row(+Variant, +State0, -More, -Suit, -Less) is det.
 %
-%   The next states from State0 on input more, suit and less.
+%   The next states from State0 on input more, suit and less (the
+%   clauses cut, so both Variant and State0 must be bound).
 
 row(_, msl, m, s, l) :- !.
 row(_, m, m, msl, msl) :- !.
