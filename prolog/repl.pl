@@ -48,6 +48,11 @@ The backend (all flat lists, atoms, numbers, text):
 
 :- multifile prolog:error_message//1.
 
+%!  prolog:error_message(+Error)// is semidet.
+%
+%   Message lines of `python_exception(Id, Class, Message)`, the error a
+%   backend predicate raises for a Python exception: `Python Class: Message`.
+
 prolog:error_message(python_exception(_Id, Class, Message)) -->
     (   { Message == '' ; Message == "" }
     ->  [ 'Python ~w'-[Class] ]
@@ -268,7 +273,7 @@ set_scenario(Key, Value) :-
     ;   domain_error(backend_answer, Status)
     ).
 
-%!  input_error(+Kind, +Key, +Message, +Context, +Value)
+%!  input_error(+Kind, +Key, +Message, +Context, +Value) is det.
 %
 %   Throw the ISO error of a bad scenario key or value.
 
