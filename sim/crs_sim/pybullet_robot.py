@@ -167,7 +167,15 @@ class PyBulletRobot(RobotLibrary):
         self._efforts = world.joint_efforts()
         self._X_ToolS = translation((0.0, 0.0, world.spec.shaft_length_m))
         self._p_com = np.array([0.0, 0.0, 0.5 * world.spec.shaft_length_m])
-        self._g_B = inverse(world.X_WB)[:3, :3] @ np.array([0.0, 0.0, -9.81])
+        # Constants of the per-tick path, computed once: the base and flange
+        # transforms, the centre of mass (homogeneous) and the shaft's weight in W.
+        self._X_BW = inverse(world.X_WB)
+        self._X_ToolFlange = inverse(world.X_FlangeTool)
+        self._p_com_h = np.append(self._p_com, 1.0)
+        self._weight_W = np.array([0.0, 0.0, -9.81]) * world.spec.shaft_mass_kg
+        self._joints = list(ARM_JOINTS)
+        self._gains = [MOTOR_POSITION_GAIN] * len(ARM_JOINTS)
+        self._g_B = self._X_BW[:3, :3] @ np.array([0.0, 0.0, -9.81])
         self._noise_n = float(sc.noise_n)
         self._spike_rate = float(sc.spike_rate)
         self._dropout_rate = float(sc.dropout_rate)
@@ -224,7 +232,7 @@ class PyBulletRobot(RobotLibrary):
 
     def read_tool_pose(self) -> Mat:
         """Encoder forward kinematics plus pose noise: ``X_BTool``."""
-        X_BTool = inverse(self.world.X_WB) @ self.world.flange_pose_W() @ self.world.X_FlangeTool
+        X_BTool = self._X_BW @ self.world.flange_pose_W() @ self.world.X_FlangeTool
         X_BTool[:3, 3] += self._pose_noise_m * self._pose_eps
         return X_BTool
 
@@ -237,9 +245,8 @@ class PyBulletRobot(RobotLibrary):
             f_W, tau_W = c.f_W, c.tau_W
         X_WTool = self.world.flange_pose_W() @ self.world.X_FlangeTool
         X_WS = X_WTool @ self._X_ToolS
-        m = self.tool_mass_kg
-        p_WCom = (X_WTool @ np.append(self._p_com, 1.0))[:3]
-        g = np.array([0.0, 0.0, -9.81]) * m
+        p_WCom = (X_WTool @ self._p_com_h)[:3]
+        g = self._weight_W
         f = f_W + g
         p_WS = X_WS[:3, 3]
         tau_about_S = tau_W - cross3(p_WS, f_W) + cross3(p_WCom - p_WS, g)
@@ -260,7 +267,7 @@ class PyBulletRobot(RobotLibrary):
     # -------------------------------------------------------------- commanding
     def move_tool(self, X_BTool: Mat) -> None:
         """IK to joint targets for the tool pose; the motors track them from the next step."""
-        X_BF = X_BTool @ inverse(self.world.X_FlangeTool)
+        X_BF = X_BTool @ self._X_ToolFlange
         q = self._kin.solve(X_BF, self._q_cmd)
         jump = max(abs(a - b) for a, b in zip(q, self._q_cmd))
         if jump > self._max_step:
@@ -285,9 +292,9 @@ class PyBulletRobot(RobotLibrary):
         for i in range(1, n + 1):
             a = i / n
             p.setJointMotorControlArray(
-                self.world.arm, list(ARM_JOINTS), p.POSITION_CONTROL,
+                self.world.arm, self._joints, p.POSITION_CONTROL,
                 targetPositions=[x + a * (y - x) for x, y in zip(q0, q1)],
-                forces=self._efforts, positionGains=[MOTOR_POSITION_GAIN] * 6,
+                forces=self._efforts, positionGains=self._gains,
                 physicsClientId=self.world.client,
             )
             self.world.step()
