@@ -18,6 +18,7 @@ import numpy as np
 import pybullet as p
 
 from crs_py.errors import InputError, SimError
+from crs_py.frames import matrix_to_quat
 
 #: Default picture size, pixels (width, height).
 DEFAULT_SIZE: tuple[int, int] = (320, 240)
@@ -36,7 +37,7 @@ def pose_to_pq(X: Any) -> tuple[np.ndarray, np.ndarray]:
     arr = np.asarray(X, dtype=object)
     if arr.shape == (4, 4):
         m = np.asarray(X, dtype=float)
-        return m[:3, 3].copy(), np.asarray(_quat_from_matrix(m[:3, :3]), dtype=float)
+        return m[:3, 3].copy(), np.asarray(matrix_to_quat(m[:3, :3]), dtype=float)
     try:
         pos, quat = X
         pos_a = np.asarray(pos, dtype=float).reshape(3)
@@ -44,24 +45,6 @@ def pose_to_pq(X: Any) -> tuple[np.ndarray, np.ndarray]:
     except (TypeError, ValueError) as exc:
         raise SimError(f"not a pose (expected (p, q) or a 4x4 matrix): {X!r}") from exc
     return pos_a, quat_a
-
-
-def _quat_from_matrix(R: np.ndarray) -> tuple[float, float, float, float]:
-    """Quaternion xyzw of a rotation matrix (Shepperd's method)."""
-    tr = float(np.trace(R))
-    if tr > 0.0:
-        s = 2.0 * np.sqrt(tr + 1.0)
-        return ((R[2, 1] - R[1, 2]) / s, (R[0, 2] - R[2, 0]) / s,
-                (R[1, 0] - R[0, 1]) / s, 0.25 * s)
-    i = int(np.argmax(np.diag(R)))
-    j, k = (i + 1) % 3, (i + 2) % 3
-    s = 2.0 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[k, k])
-    q = [0.0, 0.0, 0.0, 0.0]
-    q[i] = 0.25 * s
-    q[j] = (R[j, i] + R[i, j]) / s
-    q[k] = (R[k, i] + R[i, k]) / s
-    q[3] = (R[k, j] - R[j, k]) / s
-    return (q[0], q[1], q[2], q[3])
 
 
 @dataclass(frozen=True)
@@ -110,6 +93,7 @@ def render_rgb(client: int, X_WT: Any, size: tuple[int, int] = DEFAULT_SIZE,
         ``uint8`` array of shape (height, width, 3).
 
     Raises:
+        InputError: a size that is not positive.
         SimError: the renderer gives no picture.
     """
     width, height = int(size[0]), int(size[1])
