@@ -155,3 +155,21 @@ def test_gui_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(SimError, match="display"):
         World(Scenario(), gui=True)
+
+
+def test_display_available_reads_the_display_variables(monkeypatch: pytest.MonkeyPatch) -> None:
+    """The one display check World and the CLI's --gui share."""
+    import sys
+
+    from crs_sim.display import display_available
+
+    if not sys.platform.startswith("linux"):
+        pytest.skip("the display check is for Linux")
+    monkeypatch.delenv("DISPLAY", raising=False)
+    monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
+    assert not display_available()
+    monkeypatch.setenv("WAYLAND_DISPLAY", "wayland-0")
+    assert display_available()
+    monkeypatch.delenv("WAYLAND_DISPLAY")
+    monkeypatch.setenv("DISPLAY", ":0")
+    assert display_available()

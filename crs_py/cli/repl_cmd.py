@@ -15,8 +15,6 @@ The scenario is built as for ``crs run``: defaults, ``--scenario`` file, each
 from __future__ import annotations
 
 import argparse
-import os
-import sys
 from typing import Any
 
 from crs_py.errors import InputError
@@ -51,9 +49,11 @@ def run(args: argparse.Namespace) -> int:
     from crs_py.repl import Repl
     from crs_py.session import Session
 
-    if args.gui and sys.platform.startswith("linux") and not (
-            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise InputError("--gui needs a display, and DISPLAY is not set")
+    if args.gui:
+        from crs_sim.display import display_available
+
+        if not display_available():
+            raise InputError("--gui needs a display, and DISPLAY is not set")
     scenario = build_scenario(args)
     with Session(scenario=scenario, variant=args.fsa) as session:
         with Repl(session, gui=args.gui) as repl:

@@ -143,10 +143,12 @@ def run(args: argparse.Namespace) -> int:
     if not (math.isfinite(args.time_limit_s) and args.time_limit_s > 0.0):
         raise InputError(f"--time-limit must be a positive number of seconds, "
                          f"got {args.time_limit_s!r}")
-    if args.gui and sys.platform.startswith("linux") and not (
-            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")):
-        raise InputError("--gui needs a display, and DISPLAY is not set "
-                         "(run without --gui, or use --out DIR for pictures)")
+    if args.gui:
+        from crs_sim.display import display_available
+
+        if not display_available():
+            raise InputError("--gui needs a display, and DISPLAY is not set "
+                             "(run without --gui, or use --out DIR for pictures)")
     scenario = build_scenario(args)
     out_dir = _prepare_out(args.out) if args.out else None
     controller = CONTROLLERS[args.controller]

@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import math
 import os
-import sys
 import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -43,6 +42,7 @@ from crs_py.frames import (
     translation,
 )
 from crs_py.scenario import Scenario
+from crs_sim.display import display_available
 from crs_sim.parts import PartSpecs, approach_point_T, block_boxes, part_specs
 
 Mat = NDArray[np.float64]
@@ -144,10 +144,7 @@ class World:
         self.steps_per_tick = scenario.steps_per_tick
         self.dt_s = 1.0 / scenario.physics_hz
         self.rng = np.random.default_rng(scenario.seed)
-        if gui and sys.platform.startswith("linux") and not (
-            os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
-        ):
-            # PyBullet's GUI would end the whole process without an X server.
+        if gui and not display_available():
             raise SimError("gui=True needs a display, and DISPLAY is not set")
         self.client = p.connect(p.GUI if gui else p.DIRECT)
         if self.client < 0:
