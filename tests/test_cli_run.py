@@ -153,3 +153,31 @@ def test_gui_without_display_exits_2() -> None:
     proc = subprocess.run([str(CRS), "run", "peg_in_hole", "--gui"], capture_output=True,
                           text=True, timeout=60, cwd=str(REPO), env=env)
     assert proc.returncode == 2 and "DISPLAY" in proc.stderr
+
+
+def test_final_frame_redraws_the_runs_own_parts() -> None:
+    """In process: the final picture is rebuilt from the run's knowledge base, so
+    a part parameter the scenario does not carry (the shaft length) survives."""
+    import numpy as np
+
+    from crs_py.cli.run_cmd import _FinalFrameObserver
+    from crs_py.kb import apply_scenario
+    from crs_py.scenario import Scenario
+    from crs_py.session import Session
+    from crs_sim.render import FrameRecorder, render_rgb
+    from crs_sim.world import World
+
+    scenario = Scenario(seed=2)
+    with Session() as session:
+        apply_scenario(session, scenario)
+        session.kb_set_param("peg_length_mm", 55.0)
+        kb = session.kb()
+    size = (96, 72)
+    observer = _FinalFrameObserver(FrameRecorder(every=1000, size=size), scenario)
+    with World(scenario, kb=kb) as world:
+        assert world.spec.shaft_length_m == pytest.approx(0.055)
+        for _ in range(5):
+            world.step()
+        observer(world, None)  # type: ignore[arg-type]  # the recorder ignores the record
+        seen = render_rgb(world.client, world.X_WT, size, observer.recorder.camera)
+    assert np.array_equal(observer.final_frame(size), seen)

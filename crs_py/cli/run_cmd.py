@@ -153,8 +153,7 @@ def run(args: argparse.Namespace) -> int:
     out_dir = _prepare_out(args.out) if args.out else None
     controller = CONTROLLERS[args.controller]
 
-    recorder = None
-    observer: Observer | None = None
+    observer: _FinalFrameObserver | None = None
     if out_dir is not None:
         from crs_sim.render import FrameRecorder
 
@@ -168,7 +167,7 @@ def run(args: argparse.Namespace) -> int:
     report = {"task": args.task, "controller": args.controller,
               "fsa": args.fsa if args.controller == "crs" else None, **result.summary(),
               "scenario": scenario.to_dict()}
-    if out_dir is not None and isinstance(observer, _FinalFrameObserver):
+    if out_dir is not None and observer is not None:
         _write_artefacts(out_dir, scenario, result, report, observer)
     if args.json:
         print(json.dumps(report, sort_keys=False))
@@ -186,13 +185,16 @@ class _FinalFrameObserver:
     which tick is the last. So every tick this records a kinematic snapshot of
     the world (each body's pose and joint positions, a few microseconds); after
     the run it rebuilds the world from the same scenario (same seed, so the
-    same part poses), restores the snapshot and renders that.
+    same part poses) and the run's knowledge-base facts (the same parts, also
+    when the run's skill files changed a part parameter), restores the
+    snapshot and renders that.
     """
 
     def __init__(self, recorder: Any, scenario: Scenario) -> None:
         self.recorder = recorder
         self.scenario = scenario
         self.last: Any = None
+        self.kb: Any = None
         self.last_captured = False
 
     def __call__(self, world: Any, tick: TickRecord) -> None:
@@ -202,6 +204,7 @@ class _FinalFrameObserver:
         self.recorder(world, tick)
         self.last_captured = (len(self.recorder.frames), self.recorder.every) != before
         self.last = snapshot(world.client)
+        self.kb = world.kb
 
     def final_frame(self, size: tuple[int, int]) -> Any:
         """RGB picture of the state after the last tick (None when nothing was observed)."""
@@ -210,7 +213,7 @@ class _FinalFrameObserver:
 
         if self.last is None:
             return None
-        world = World(self.scenario, gui=False)
+        world = World(self.scenario, gui=False, kb=self.kb)
         try:
             restore(world.client, self.last)
             return render_rgb(world.client, world.X_WT, size, self.recorder.camera)
