@@ -28,23 +28,18 @@ robot holding, and the trace kept.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.session import Session
-from crs_py.trace import RunResult, Step, TickRecord
-
-from typing import TYPE_CHECKING
+from crs_py.trace import Observer, RunResult, Step, TickRecord
 
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
     from crs_sim.cell import Cell
-    from crs_sim.world import World
     from crs_py.scenario import Scenario
-
-Observer = Callable[["World", TickRecord], None]
 
 DIRECTIONS = ("d1", "d2", "d3")
 
@@ -77,8 +72,6 @@ class SchedulerConfig:
     default_skill_time_limit_s: float = 20.0
     time_limits_s: Mapping[str, float] = field(default_factory=dict)
     task_time_limit_s: float = 30.0
-
-
 
 
 #: Events whose last argument is the Final state of the stage that ended.

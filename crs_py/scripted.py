@@ -11,18 +11,15 @@ never from what the controller believes.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 from crs_py.errors import SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.scenario import Scenario
 from crs_py.sensor import SensorReading
-from crs_py.trace import RunResult, Step, TickRecord
+from crs_py.trace import Observer, RunResult, Step, TickRecord
 from crs_sim.cell import Cell
-from crs_sim.world import World
-
-Observer = Callable[[World, TickRecord], None]
 
 
 @dataclass(frozen=True)

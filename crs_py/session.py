@@ -48,11 +48,10 @@ from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 from crs_py.errors import CrsError, ParameterError, PrologError
 from crs_py.prolog_engine import PrologEngine, Text, Value
 from crs_py.scenario import Scenario
-from crs_py.trace import RunResult, TickRecord
+from crs_py.trace import Observer, RunResult
 
 if TYPE_CHECKING:  # the scheduler imports this module; import it lazily
     from crs_py.scheduler import SchedulerConfig
-    from crs_sim.world import World
 
 LIBRARY_FILE = "crs.pl"
 """The file of ``crs_py.prolog`` that loads the whole skill language."""
@@ -61,9 +60,6 @@ _INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error
 
 VARIANTS = ("new", "legacy")
 """The automaton variants: the paper's (``new``) and the earlier one [21]."""
-
-Observer = Callable[["World", TickRecord], None]
-"""Called every control tick with the world (ground truth) and the tick's record."""
 
 
 def check_variant(variant: str) -> str:

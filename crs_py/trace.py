@@ -6,8 +6,12 @@ W the world, Tool the tool (shaft bottom centre). Units SI.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from crs_sim.world import World
 
 
 @dataclass
@@ -31,6 +35,10 @@ class TickRecord:
     commands: dict[str, dict[str, Any]] = field(default_factory=dict)
     process: str = ""
     states: dict[str, str] = field(default_factory=dict)
+
+
+Observer = Callable[["World", TickRecord], None]
+"""Called every control tick with the world (ground truth) and the tick's record."""
 
 
 @dataclass
