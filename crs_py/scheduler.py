@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
+from crs_py.sensor import SensorReading
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 
@@ -368,18 +369,10 @@ class Scheduler:
             self.steps.append(Step(cur.name, why or "end", cur.t_start_s, self.cell.world.time_s))
 
     def _record(
-        self, reading: Any, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
+        self, reading: SensorReading, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
     ) -> None:
-        p = reading.p_TTool_T
-        F = reading.F_Tool_T
-        rec = TickRecord(
-            t_s=self.cell.world.time_s,
-            p_TTool_T=(float(p[0]), float(p[1]), float(p[2])),
-            F_Tool_T=tuple(float(x) for x in F[:6]),  # type: ignore[arg-type]
-            qualitative=dict(reading.qualitative),
-            commands={d: dict(c) for d, c in robot_cmds.items()},
-            process=info.phase,
-            states=dict(info.states),
+        rec = TickRecord.from_reading(
+            self.cell.world.time_s, reading, robot_cmds, info.phase, info.states
         )
         if self.trace_on:
             self.records.append(rec)

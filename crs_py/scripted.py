@@ -78,16 +78,7 @@ class _Run:
         if reading.valid:
             self.peak = max(self.peak, reading.force_magnitude_n)
         if self.trace_on or self.observer is not None:
-            p = reading.p_TTool_T
-            F = reading.F_Tool_T
-            rec = TickRecord(
-                t_s=cell.world.time_s,
-                p_TTool_T=(float(p[0]), float(p[1]), float(p[2])),
-                F_Tool_T=(float(F[0]), float(F[1]), float(F[2]), float(F[3]), float(F[4]), float(F[5])),
-                qualitative=dict(reading.qualitative),
-                commands={k: dict(v) for k, v in commands.items()},
-                process=self.process,
-            )
+            rec = TickRecord.from_reading(cell.world.time_s, reading, commands, self.process)
             if self.trace_on:
                 self.records.append(rec)
             if self.observer is not None:

@@ -6,11 +6,12 @@ W the world, Tool the tool (shaft bottom centre). Units SI.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from crs_py.sensor import SensorReading
     from crs_sim.world import World
 
 
@@ -35,6 +36,36 @@ class TickRecord:
     commands: dict[str, dict[str, Any]] = field(default_factory=dict)
     process: str = ""
     states: dict[str, str] = field(default_factory=dict)
+
+    @classmethod
+    def from_reading(
+        cls,
+        t_s: float,
+        reading: "SensorReading",
+        commands: Mapping[str, Mapping[str, Any]],
+        process: str,
+        states: Mapping[str, str] | None = None,
+    ) -> "TickRecord":
+        """The record of a tick from its Sensor reading (copied, as plain floats).
+
+        Args:
+            t_s: Simulated time at the end of the tick, s.
+            reading: The tick's reading (position in T, m; wrench in T, N and N m).
+            commands: Per direction, the Robot command of the tick (copied).
+            process: The control skill (or controller phase) driving the tick.
+            states: Per direction, the automaton state, if any.
+        """
+        p = reading.p_TTool_T
+        F = reading.F_Tool_T
+        return cls(
+            t_s=t_s,
+            p_TTool_T=(float(p[0]), float(p[1]), float(p[2])),
+            F_Tool_T=(float(F[0]), float(F[1]), float(F[2]), float(F[3]), float(F[4]), float(F[5])),
+            qualitative=dict(reading.qualitative),
+            commands={d: dict(c) for d, c in commands.items()},
+            process=process,
+            states={} if states is None else dict(states),
+        )
 
 
 Observer = Callable[["World", TickRecord], None]
