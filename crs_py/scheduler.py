@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
+from crs_py.frames import DIRECTIONS
 from crs_py.sensor import SensorReading
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
@@ -41,8 +42,6 @@ from crs_py.trace import Observer, RunResult, Step, TickRecord
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
     from crs_sim.cell import Cell
     from crs_py.scenario import Scenario
-
-DIRECTIONS = ("d1", "d2", "d3")
 
 
 @dataclass(frozen=True)
