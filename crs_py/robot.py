@@ -263,10 +263,6 @@ class Robot:
         self._over = 0
         self._last_magnitude = 0.0
 
-    def set_orientation(self, R_TTool: Mat) -> None:
-        """Set the tool orientation the robot holds, as a rotation in T."""
-        self._R_TTool = np.array(R_TTool, dtype=float)[:3, :3]
-
     def cap_push(self, v_T: Mat, F_T: Mat) -> Mat:
         """Limit the speed into a touched obstacle to ``contact_speed``.
 

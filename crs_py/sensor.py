@@ -88,12 +88,6 @@ class SensorReading:
     valid: bool = True
     qualitative: dict[str, str] = field(default_factory=dict)
 
-    def value(self, key: str) -> float:
-        """The measured value of ``"direction/quantity"`` (m or N)."""
-        direction, quantity = parse_key(key)
-        i = AXIS[direction]
-        return float(self.p_TTool_T[i] if quantity == "position" else self.F_Tool_T[i])
-
     @property
     def force_magnitude_n(self) -> float:
         """Magnitude of the contact force, N."""
@@ -130,11 +124,6 @@ class Sensor:
         self._last_q: dict[str, str] = {}
         # The tool's centre of mass in S: both frames are fixed on the tool.
         self._p_SCom_S = (inverse(library.X_ToolS) @ np.append(library.p_ToolCom_Tool, 1.0))[:3]
-
-    @property
-    def ranges(self) -> dict[str, tuple[float, float]]:
-        """A copy of the current ranges, per ``"direction/quantity"``."""
-        return dict(self._ranges)
 
     def set_ranges(self, ranges: Mapping[str, tuple[float, float]], *, replace: bool = False) -> None:
         """Set the ranges that readings are quantised against.
