@@ -852,7 +852,7 @@ class PrologEngine:
         raw = result[0] if result else []
         messages = [_load_message(m) for m in raw] if isinstance(raw, list) else []
         if messages:
-            self._unload(file)
+            self._once_raw("user", "unload_file", [file])
             first = messages[0]
             detail = first.text
             if len(messages) > 1:
@@ -862,13 +862,6 @@ class PrologEngine:
             raise err
         if track and file not in self._files:
             self._files.append(file)
-
-    def _unload(self, file: str) -> None:
-        self._enter()
-        try:
-            self._raw_call("user", "unload_file", [file], 0)
-        finally:
-            self._leave()
 
     # --------------------------------------------------------------- foreign
 
