@@ -146,6 +146,9 @@ consult_checked(File, Module, If, Messages) :-
         erase(Ref)),
     findall([K, F, L, C, T], retract(collected(K, F, L, C, T)), Messages).
 
+%!  record_message(+Kind, +Term, +File) is det.
+%
+%   Collect Term (an exception of the load of File) as a message of Kind.
 record_message(Kind, Term, File) :-
     message_location(Term, File, F, L, C),
     message_text(Term, Text),
@@ -154,6 +157,10 @@ record_message(Kind, Term, File) :-
 :- multifile user:message_hook/3.
 :- dynamic user:message_hook/3.
 
+%!  user:message_hook(+Term, +Kind, +Lines) is semidet.
+%
+%   While consult_checked/4 loads a file, collect every error and warning
+%   message with its location; fails otherwise, so Prolog prints as usual.
 user:message_hook(Term, Kind, Lines) :-
     collecting(File),
     memberchk(Kind, [error, warning]),
@@ -164,6 +171,9 @@ user:message_hook(Term, Kind, Lines) :-
     assertz(collected(Kind, F, L, C, Text)).
 
 %!  message_location(+Term, +Default, -File, -Line, -Column) is det.
+%
+%   The location a message term points at (Column 1-based, Line and Column
+%   0 when unknown), else the current load position, else Default.
 message_location(error(_, file(F, L, LinePos, _)), _, F, L, C) :-
     !,
     C is LinePos + 1.
@@ -186,6 +196,8 @@ message_location(_, Default, F, L, C) :-
     ).
 
 %!  message_text(+Term, -Text) is det.
+%
+%   Prolog's own message text for Term, or its writeq/1 text.
 message_text(Term, Text) :-
     (   catch('$messages':translate_message(Term, Lines, []), _, fail)
     ->  with_output_to(string(Text0),
@@ -195,6 +207,8 @@ message_text(Term, Text) :-
     ).
 
 %!  error_message(+Error, -Text) is det.
+%
+%   The message text of an exception term, for the Python side.
 error_message(Error, Text) :-
     message_text(Error, Text).
 
@@ -207,6 +221,9 @@ once_text(GoalText, Names, Values) :-
     once(user:Goal),
     pairs_keys_values_eq(Bindings, Names, Values).
 
+%!  pairs_keys_values_eq(+Bindings, -Names, -Values) is det.
+%
+%   Split a list of Name=Value bindings into its names and its values.
 pairs_keys_values_eq([], [], []).
 pairs_keys_values_eq([N=V|T], [N|Ns], [V|Vs]) :-
     pairs_keys_values_eq(T, Ns, Vs).
@@ -221,15 +238,22 @@ claim(Token) :-
                )).
 
 %!  release(+Token) is det.
+%
+%   Mark the engine of Token closed.
 release(Token) :-
     retractall(engine_open(Token)).
 
 %!  abolish_foreign(+Module, +Name, +Arity) is det.
+%
+%   Remove the foreign predicate Module:Name/Arity.
 abolish_foreign(Module, Name, Arity) :-
     abolish(Module:Name/Arity).
 
 :- multifile user:prolog_trace_interception/4.
 :- dynamic user:prolog_trace_interception/4.
+%!  user:prolog_trace_interception(+Port, +Frame, +Choice, -Action) is det.
+%
+%   Never let the tracer prompt: continue at every port.
 user:prolog_trace_interception(_Port, _Frame, _Choice, continue).
 
 %!  toplevel(+LineEditing) is det.
@@ -257,6 +281,10 @@ toplevel(Edit) :-
         prolog,
         leave_toplevel(Quiet, Saved)).
 
+%!  enter_toplevel(+In, +LineEditing, -Saved) is det.
+%
+%   Make In user_input and set the toplevel's prompt, flags, tracer and
+%   line editing, keeping what they were in Saved for leave_toplevel/2.
 enter_toplevel(In, Edit, saved(Prompt, Report, Debug, Hook)) :-
     set_stream(In, alias(user_input)),
     prompt(Prompt, '|: '),
@@ -274,12 +302,18 @@ enter_toplevel(In, Edit, saved(Prompt, Report, Debug, Hook)) :-
     ;   true
     ).
 
+%!  line_editing is det.
+%
+%   Wrap user_input with library(editline) and enable the query history.
 line_editing :-
     use_module(library(editline)),
     editline:el_wrap,
     use_module(library(prolog_history)),
     prolog_history:prolog_history(enable).
 
+%!  leave_toplevel(+Quiet, +Saved) is det.
+%
+%   Restore what enter_toplevel/3 changed; Quiet becomes user_input again.
 leave_toplevel(Quiet, saved(Prompt, Report, Debug, Hook)) :-
     set_stream(Quiet, alias(user_input)),
     prompt(_, Prompt),
