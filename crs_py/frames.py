@@ -18,6 +18,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from crs_py.errors import ParameterError
+
 Mat = NDArray[np.float64]
 #: A 3- or 6-vector given as a sequence or an array.
 Vec = Sequence[float] | NDArray[np.float64]
@@ -29,11 +31,15 @@ AXIS: dict[str, int] = {"d1": 0, "d3": 1, "d2": 2}
 
 
 def quat_to_matrix(q_xyzw: Vec) -> Mat:
-    """The 3x3 rotation of a quaternion (x, y, z, w); normalises it first."""
+    """The 3x3 rotation of a quaternion (x, y, z, w); normalises it first.
+
+    Raises:
+        ParameterError: The quaternion is zero.
+    """
     x, y, z, w = (float(v) for v in q_xyzw)
     n = math.sqrt(x * x + y * y + z * z + w * w)
     if n == 0.0:
-        raise ValueError("zero quaternion")
+        raise ParameterError("q_xyzw", "zero quaternion: no rotation to normalise")
     x, y, z, w = x / n, y / n, z / n, w / n
     return np.array(
         [

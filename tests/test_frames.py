@@ -82,3 +82,10 @@ def test_task_frames_round_trip() -> None:
     # Wall mount: T's z (the hole axis) points along +x of W, i.e. toward the arm.
     v_T = frames.vector_B_to_T(inverse(X_WB)[:3, :3] @ np.array([1.0, 0.0, 0.0]))
     assert np.allclose(v_T, [0.0, 0.0, 1.0], atol=1e-12)
+
+
+def test_zero_quaternion_is_a_parameter_error() -> None:
+    from crs_py.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="q_xyzw: zero quaternion"):
+        quat_to_matrix((0.0, 0.0, 0.0, 0.0))
