@@ -3,18 +3,14 @@
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
-from pathlib import Path
 
 import pytest
 
-CRS = Path(sys.executable).with_name("crs")
+from tests.helpers import crs
 
 
 def test_bench_sim_json_keys_and_positive_numbers() -> None:
-    proc = subprocess.run([str(CRS), "bench", "sim", "--json", "--ticks", "40"],
-                          capture_output=True, text=True, timeout=120)
+    proc = crs("bench", "sim", "--json", "--ticks", "40")
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     assert report["bench"] == "sim"
@@ -36,19 +32,16 @@ def test_bench_sim_json_keys_and_positive_numbers() -> None:
 
 
 def test_bench_checks_variant_and_ticks() -> None:
-    proc = subprocess.run([str(CRS), "bench", "nonsense"], capture_output=True, text=True, timeout=60)
+    proc = crs("bench", "nonsense", timeout=60)
     assert proc.returncode == 2 and "sim" in proc.stderr and "crs" in proc.stderr
     for argv in (["bench", "--ticks", "0"], ["bench", "crs", "--ticks", "0"]):
-        proc = subprocess.run([str(CRS), *argv], capture_output=True, text=True, timeout=60)
+        proc = crs(*argv, timeout=60)
         assert proc.returncode == 2 and "--ticks" in proc.stderr, argv
-    proc = subprocess.run([str(CRS), "bench", "--ticks", "4", "--rounds", "5"],
-                          capture_output=True, text=True, timeout=60)
+    proc = crs("bench", "--ticks", "4", "--rounds", "5", timeout=60)
     assert proc.returncode == 2 and "--rounds" in proc.stderr
-    proc = subprocess.run([str(CRS), "bench", "sim", "--ticks", "0"],
-                          capture_output=True, text=True, timeout=60)
+    proc = crs("bench", "sim", "--ticks", "0", timeout=60)
     assert proc.returncode == 2 and "--ticks" in proc.stderr
-    proc = subprocess.run([str(CRS), "bench", "sim", "--set", "control_hz=-1"],
-                          capture_output=True, text=True, timeout=60)
+    proc = crs("bench", "sim", "--set", "control_hz=-1", timeout=60)
     assert proc.returncode == 2 and "control_hz" in proc.stderr
 
 
@@ -61,8 +54,7 @@ CRS_KEYS = ("crs_tick_us", "scripted_tick_us", "physics_tick_us", "crs_share_us"
 @pytest.mark.parametrize("argv", [["bench"], ["bench", "crs", "--phase", "contact"]])
 def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
     """Bare ``crs bench`` is the CRS-vs-scripted bench; a tiny real measurement, no timing goals."""
-    proc = subprocess.run([str(CRS), *argv, "--json", "--ticks", "12", "--rounds", "2"],
-                          capture_output=True, text=True, timeout=300)
+    proc = crs(*argv, "--json", "--ticks", "12", "--rounds", "2", timeout=300)
     assert proc.returncode == 0, proc.stderr
     report = json.loads(proc.stdout)
     assert report["bench"] == "crs" and report["task"] == "peg_in_hole"

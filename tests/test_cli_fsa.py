@@ -8,29 +8,15 @@ hand-written automata to ``crs_py.fsa_render`` to test its layout logic.
 from __future__ import annotations
 
 import json
-import os
 import re
 import subprocess
-import sys
 from pathlib import Path
 from typing import Any
 
 import pytest
 
 from crs_py import fsa_render
-
-CRS = str(Path(sys.executable).with_name("crs"))
-
-
-def crs(*args: str, env: dict[str, str] | None = None, cwd: Path | None = None
-        ) -> subprocess.CompletedProcess[str]:
-    full_env = dict(os.environ)
-    full_env.pop("CRS_PROLOG_DIR", None)
-    full_env.update(env or {})
-    return subprocess.run(
-        [CRS, *args], capture_output=True, text=True, timeout=120, env=full_env,
-        stdin=subprocess.DEVNULL, cwd=cwd,
-    )
+from tests.helpers import crs
 
 
 def stats(*args: str) -> dict[str, Any]:

@@ -7,21 +7,10 @@ its layout logic alone.
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 from crs_py.cli.reduce_cmd import format_tree
-
-CRS = str(Path(sys.executable).with_name("crs"))
-
-
-def crs(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    env = dict(os.environ)
-    env.pop("CRS_PROLOG_DIR", None)
-    return subprocess.run([CRS, *args], capture_output=True, text=True, timeout=120,
-                          env=env, stdin=subprocess.DEVNULL, cwd=cwd)
+from tests.helpers import crs
 
 
 def test_peg_in_hole_tree_shows_skills_and_rule_locations() -> None:

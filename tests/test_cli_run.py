@@ -8,20 +8,11 @@ and repeat exactly with the same seed.
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 
-REPO = Path(__file__).resolve().parents[1]
-CRS = Path(sys.executable).with_name("crs")
-
-
-def crs(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
-    """Run the installed ``crs`` with ``args``; capture text output."""
-    return subprocess.run([str(CRS), *args], capture_output=True, text=True,
-                          timeout=timeout, cwd=str(REPO))
+from tests.helpers import crs
 
 
 @pytest.mark.parametrize(
@@ -147,11 +138,7 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
 
 
 def test_gui_without_display_exits_2() -> None:
-    import os
-
-    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    proc = subprocess.run([str(CRS), "run", "peg_in_hole", "--gui"], capture_output=True,
-                          text=True, timeout=60, cwd=str(REPO), env=env)
+    proc = crs("run", "peg_in_hole", "--gui", timeout=60, unset=("DISPLAY", "WAYLAND_DISPLAY"))
     assert proc.returncode == 2 and "DISPLAY" in proc.stderr
 
 

@@ -9,9 +9,6 @@ and the fault paths run as real ``crs`` subprocesses.
 from __future__ import annotations
 
 import json
-import os
-import subprocess
-import sys
 from pathlib import Path
 from typing import Iterator
 
@@ -20,27 +17,16 @@ import pytest
 from crs_py.scenario import Scenario
 from crs_py.scheduler import SchedulerConfig, run_task
 from crs_py.session import Session
+from tests.helpers import FIXTURES, REPO, crs
 
-ROOT = Path(__file__).resolve().parent.parent
-EXAMPLES = ROOT / "examples"
-CRS = [sys.executable, "-m", "crs_py.cli"]
+EXAMPLES = REPO / "examples"
 SEEDS = range(20)
-FIXTURES = {"upright": (0.0, 0.0, 0.0), "tilted": (0.0, 30.0, 0.0), "wall": (0.0, 90.0, 0.0)}
 
 
 @pytest.fixture(scope="module")
 def session() -> Iterator[Session]:
     with Session() as s:
         yield s
-
-
-def crs(*args: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
-    """Run ``crs`` as a real process (bounded in time: nothing may hang)."""
-    env = dict(os.environ, PYTHONUNBUFFERED="1")
-    return subprocess.run(
-        [*CRS, *args], capture_output=True, text=True, timeout=timeout, cwd=ROOT, env=env,
-        stdin=subprocess.DEVNULL,
-    )
 
 
 def last_json(stdout: str) -> dict[str, object]:

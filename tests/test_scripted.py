@@ -10,8 +10,8 @@ from crs_py.scenario import Scenario
 from crs_py.scripted import run_scripted
 from crs_py.trace import TickRecord
 from crs_sim.world import World
+from tests.helpers import FIXTURES
 
-FIXTURES = {"upright": (0.0, 0.0, 0.0), "tilted": (0.0, 30.0, 0.0), "wall": (0.0, 90.0, 0.0)}
 SEEDS = range(20)
 
 

@@ -1,0 +1,43 @@
+"""Helpers shared by the test modules: the ``crs`` command as a real process, fixtures.
+
+Not a test module (pytest collects ``test_*.py`` only); import it as
+``from tests.helpers import crs``.
+"""
+
+from __future__ import annotations
+
+import os
+import subprocess
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+#: The repository root (the working directory of every ``crs`` child process).
+REPO = Path(__file__).resolve().parents[1]
+#: The installed ``crs`` script of the running interpreter's environment.
+CRS = Path(sys.executable).with_name("crs")
+#: Fixture orientations (roll, pitch, yaw in W, degrees) the end-to-end runs sweep.
+FIXTURES: dict[str, tuple[float, float, float]] = {
+    "upright": (0.0, 0.0, 0.0),
+    "tilted": (0.0, 30.0, 0.0),
+    "wall": (0.0, 90.0, 0.0),
+}
+
+
+def crs(*args: str, cwd: Path = REPO, timeout: float = 120.0,
+        unset: Sequence[str] = ()) -> subprocess.CompletedProcess[str]:
+    """Run the installed ``crs`` with ``args`` as a real process; capture text output.
+
+    The child reads the packaged skill language (``CRS_PROLOG_DIR`` unset),
+    gets no stdin (nothing can wait for input) and unbuffered output.
+
+    Args:
+        args: The command line after ``crs``.
+        cwd: Working directory of the child.
+        timeout: Bound on the child's wall time, s (``subprocess.TimeoutExpired`` past it).
+        unset: More environment variables to remove (e.g. ``DISPLAY``).
+    """
+    env = {k: v for k, v in os.environ.items() if k not in ("CRS_PROLOG_DIR", *unset)}
+    env["PYTHONUNBUFFERED"] = "1"
+    return subprocess.run([str(CRS), *args], capture_output=True, text=True, timeout=timeout,
+                          cwd=cwd, env=env, stdin=subprocess.DEVNULL)
