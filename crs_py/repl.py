@@ -149,11 +149,13 @@ class Repl:
             except ParameterError as exc:
                 return self._input_error(exc, changes)
         chosen = self._session.variant if variant == "default" else check_variant(variant)
+        # The ranges the automata use come from the same part dimensions as
+        # the world's parts: a fresh cell gives them to the knowledge base as
+        # it is built (part_facts), a continued one is given them again here.
         if world != "continue" or self._cell is None:
             self._new_cell(scenario)
-        # The ranges the automata use come from the same part dimensions as
-        # the world's parts (a fresh cell has just set them).
-        apply_scenario(self._session, scenario)
+        else:
+            apply_scenario(self._session, scenario)
         cell = self._require_cell()
         config = self._config
         total = float(limit) if isinstance(limit, (int, float)) else config.task_time_limit_s
