@@ -27,6 +27,7 @@ from crs_py.scenario import Scenario
 
 
 def _add_sim(sub: "argparse._SubParsersAction[Any]") -> None:
+    """Register ``crs bench sim``."""
     parser = sub.add_parser(
         "sim", help="control-tick rate of the simulated cell vs bare physics",
         description="Control ticks per second (sensor + robot command + physics) "
@@ -56,6 +57,7 @@ def _crs_options(parser: argparse.ArgumentParser) -> None:
 
 
 def _add_crs(sub: "argparse._SubParsersAction[Any]") -> None:
+    """Register ``crs bench crs``."""
     parser = sub.add_parser(
         "crs", help="CRS loop vs scripted baseline vs bare physics, in contact (default)",
         description="Ticks per second in contact of the full CRS loop, of the scripted "
@@ -88,6 +90,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
 
 
 def _machine() -> str:
+    """The machine and Python the figures were measured on."""
     return (f"{platform.machine()} {platform.python_implementation()} "
             f"{platform.python_version()}")
 

@@ -50,6 +50,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
+    """The NAME, --variant and FILES arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', position_to_s")
     parser.add_argument("--variant", choices=("new", "legacy"), default="new",
@@ -59,6 +60,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
 
 
 def _load(args: argparse.Namespace) -> dict[str, Any]:
+    """The automaton of ``args.name`` (``args.variant``) after consulting ``args.files``."""
     with Session(args.files) as session:
         return session.fsa(args.name, args.variant)
 

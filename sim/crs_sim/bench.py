@@ -118,6 +118,7 @@ def _bare_steps_per_s(client: int, steps: int) -> float:
 
 
 def _free_command(k: int) -> dict[str, dict[str, Any]]:
+    """The free-motion command of tick ``k``: d1 and d2 move, reversing every FREE_REVERSE_TICKS."""
     out = "up" if (k // FREE_REVERSE_TICKS) % 2 == 0 else "down"
     back = "down" if out == "up" else "up"
     return {"d1": {"mode": "position", "output": back, "speed": FREE_SPEED_M_S},
@@ -436,6 +437,7 @@ class _Totals:
     parts_s: dict[str, float] = field(default_factory=dict)
 
     def add(self, clock: _TickClock) -> None:
+        """Add one run's timed ticks and times."""
         self.ticks += clock.contact_ticks
         self.tick_s += clock.contact_s
         for name, value in clock.part_s.items():

@@ -81,6 +81,11 @@ class PartSpecs:
 
 
 def _element(kb: Mapping[str, Any], name: str) -> Mapping[str, Any]:
+    """The attributes of the functional element ``name`` of the knowledge base.
+
+    Raises:
+        ParameterError: The knowledge base has no such element.
+    """
     for element in kb.get("functional_elements", []):
         if element.get("name") == name:
             attributes: Mapping[str, Any] = element.get("attributes", {})

@@ -213,6 +213,11 @@ class World:
         return int(body)
 
     def _load_arm(self, cid: int) -> int:
+        """Load the xArm6 with its shaft link at ``X_WB`` on client ``cid``; returns its body id.
+
+        Raises:
+            SimError: The URDF loaded without the shaft link.
+        """
         pos, orn = pose_to_pq(self.X_WB)
         fd, path = tempfile.mkstemp(suffix=".urdf", prefix="crs_xarm6_")
         try:
