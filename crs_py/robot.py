@@ -288,10 +288,16 @@ class Robot:
         return self.compliance * (excess if force_n > 0.0 else -excess)
 
     def axis_speed(self, cmd: AxisCommand, force_n: float) -> float:
-        """The signed speed along +D for one direction's command, m/s."""
+        """The signed speed along +D for one direction's command, m/s.
+
+        Raises:
+            ParameterError: A force command without a range (one that did not
+                come through :meth:`AxisCommand.parse`).
+        """
         if cmd.mode == "position":
             return {"up": cmd.speed, "down": -cmd.speed, "hold": 0.0}[cmd.output]
-        assert cmd.range is not None  # checked by AxisCommand.parse
+        if cmd.range is None:
+            raise ParameterError("range", "a force command needs range=(lo, hi) in N")
         mid = 0.5 * (cmd.range[0] + cmd.range[1])
         err = mid - force_n  # > 0: force too small, move along -D
         fastest = max(cmd.speed, 0.0)
