@@ -27,15 +27,12 @@ import math
 import os
 import sys
 from pathlib import Path
-from typing import Any, Callable, Protocol
+from typing import Any, Protocol
 
 from crs_py.cli._intermixed import make_intermixed
 from crs_py.errors import InputError
 from crs_py.scenario import Scenario
-from crs_py.trace import RunResult, TickRecord
-
-#: Observer called every control tick as ``observer(world, tick_record)``.
-Observer = Callable[[Any, TickRecord], None]
+from crs_py.trace import Observer, RunResult, TickRecord
 
 
 class Controller(Protocol):
