@@ -37,6 +37,14 @@ class SkillFileError(InputError):
         super().__init__(f"{where}: {detail}")
 
 
+class HaltError(InputError):
+    """Prolog code called ``halt/0,1``; crs refused it and ended the query instead.
+
+    The process keeps running (an embedded Prolog that halts would end the
+    Python process); the command-line tool exits with status 2.
+    """
+
+
 class UnknownSkillError(InputError):
     """A task, skill, control skill or primitive name that the skill base lacks."""
 

@@ -68,6 +68,8 @@ from pyswip import core as _pl
 
 from crs_py.errors import (
     CrsError,
+    HaltError,
+    InputError,
     ParameterError,
     PrologError,
     SkillFileError,
@@ -118,7 +120,8 @@ _Q_FLAGS = _pl.PL_Q_NODEBUG | _pl.PL_Q_CATCH_EXCEPTION
 
 _BRIDGE_SOURCE = r"""
 :- module(crs_bridge,
-          [ consult_checked/4,
+          [ consult_checked/6,
+            call_limited/6,
             once_text/3,
             error_message/2,
             claim/1,
@@ -126,25 +129,76 @@ _BRIDGE_SOURCE = r"""
             abolish_foreign/3,
             toplevel/1
           ]).
+:- use_module(library(time)).
 :- dynamic collecting/1, collected/5, engine_open/1.
 
-%!  consult_checked(+File, +Module, +If, -Messages) is det.
+%!  consult_checked(+File, +Module, +If, +Mode, +Limit, -Messages) is det.
 %
 %   Load File into Module (If is the if/1 option of load_files/2: `true`
 %   or `not_loaded`), collecting every error and warning message printed
-%   meanwhile as [Kind, File, Line, Column, Text] lists.  An exception
-%   thrown by the load itself is collected as an error.
-consult_checked(File, Module, If, Messages) :-
+%   meanwhile as [Kind, File, Line, Column, Text] lists. Mode `trusted`
+%   consults File as SWI-Prolog does; `safe` reads it as data first
+%   (safe_load:safe_load_file/3) and loads it only when nothing in it is
+%   refused. The load stops with an error message after Limit seconds
+%   (0: no limit) or on Ctrl-C, naming the file and line it was at. An
+%   exception thrown by the load itself is collected as an error.
+consult_checked(File, Module, If, Mode, Limit, Messages) :-
     must_be(atom, File),
     must_be(atom, Module),
     must_be(oneof([true, not_loaded]), If),
+    must_be(oneof([safe, trusted]), Mode),
+    must_be(number, Limit),
     retractall(collected(_, _, _, _, _)),
     setup_call_cleanup(
         asserta(collecting(File), Ref),
-        catch(load_files(Module:File, [if(If)]), E,
+        catch(guarded(Limit, load(Mode, File, Module, If)), E,
               record_message(error, E, File)),
         erase(Ref)),
     findall([K, F, L, C, T], retract(collected(K, F, L, C, T)), Messages).
+
+%!  load(+Mode, +File, +Module, +If) is det.
+%
+%   Load File the way Mode says (consult_checked/6).
+load(trusted, File, Module, If) :-
+    load_files(Module:File, [if(If)]).
+load(safe, File, Module, _If) :-
+    safe_load:safe_load_file(File, Module, Refusals),
+    forall(member([K, F, L, C, T], Refusals),
+           assertz(collected(K, F, L, C, T))).
+
+%!  guarded(+Limit, :Goal) is det.
+%
+%   Run Goal with SIGINT (Ctrl-C) and, when Limit > 0, an alarm after
+%   Limit seconds raising stop(Why, File, Line) where it interrupts
+%   Goal: not an error(_, _) term, so the loader does not take it for a
+%   failing directive and go on with the rest of the file.
+guarded(Limit, Goal) :-
+    setup_call_cleanup(
+        on_signal(int, Old, crs_bridge:interrupted),
+        (   Limit > 0
+        ->  setup_call_cleanup(
+                alarm(Limit, crs_bridge:stop(time_limit(Limit)), Id, [remove(false)]),
+                Goal,
+                remove_alarm(Id))
+        ;   Goal
+        ),
+        on_signal(int, _, Old)).
+
+%!  interrupted(+Signal) is det.
+%
+%   SIGINT handler while loading or in call_limited/6: stop.
+interrupted(_Signal) :-
+    stop(interrupted).
+
+%!  stop(+Why) is det.
+%
+%   Throw stop(Why, File, Line) with the load position, if any.
+stop(Why) :-
+    (   source_location(F, L)
+    ->  true
+    ;   F = '', L = 0
+    ),
+    throw(stop(Why, F, L)).
 
 %!  record_message(+Kind, +Term, +File) is det.
 %
@@ -159,7 +213,7 @@ record_message(Kind, Term, File) :-
 
 %!  user:message_hook(+Term, +Kind, +Lines) is semidet.
 %
-%   While consult_checked/4 loads a file, collect every error and warning
+%   While consult_checked/6 loads a file, collect every error and warning
 %   message with its location; fails otherwise, so Prolog prints as usual.
 user:message_hook(Term, Kind, Lines) :-
     collecting(File),
@@ -173,16 +227,31 @@ user:message_hook(Term, Kind, Lines) :-
 %!  message_location(+Term, +Default, -File, -Line, -Column) is det.
 %
 %   The location a message term points at (Column 1-based, Line and Column
-%   0 when unknown), else the current load position, else Default.
-message_location(error(_, file(F, L, LinePos, _)), _, F, L, C) :-
+%   0 when unknown), else the current load position, else Default. Only a
+%   bound context of the right shape counts: an error such as a domain
+%   error of a skill-language term has an unbound context, and then the
+%   load position is the one.
+message_location(error(_, Ctx), _, F, L, C) :-
+    nonvar(Ctx),
+    Ctx = file(F, L, LinePos, _),
+    atom(F), integer(L), integer(LinePos),
     !,
     C is LinePos + 1.
-message_location(error(_, stream(S, L, LinePos, _)), Default, F, L, C) :-
+message_location(error(_, Ctx), Default, F, L, C) :-
+    nonvar(Ctx),
+    Ctx = stream(S, L, LinePos, _),
+    integer(L), integer(LinePos),
     !,
     C is LinePos + 1,
     (   catch(stream_property(S, file_name(F)), _, fail)
     ->  true
     ;   F = Default
+    ).
+message_location(stop(_, F0, L0), Default, F, L, 0) :-
+    !,
+    (   F0 == ''
+    ->  F = Default, L = 0
+    ;   F = F0, L = L0
     ).
 message_location(_, Default, F, L, C) :-
     (   source_location(F0, L0)
@@ -194,6 +263,52 @@ message_location(_, Default, F, L, C) :-
         )
     ;   F = Default, L = 0, C = 0
     ).
+
+:- multifile prolog:message//1.
+
+%!  prolog:message(+Term)// is semidet.
+%
+%   The text of stop/3 (consult_checked/6, call_limited/6) and of a
+%   refused halt.
+prolog:message(stop(time_limit(S), _, _)) -->
+    [ 'stopped after ~w s: still running (an endless loop?); nothing of it is kept'-[S] ].
+prolog:message(stop(interrupted, _, _)) -->
+    [ 'interrupted (Ctrl-C); nothing of it is kept' ].
+prolog:message(crs_halt_refused) -->
+    [ 'halt/0,1 refused: Prolog code run by crs cannot end the process' ].
+
+%!  call_limited(+Limit, +Module, +Name, +Args, +NOut, -Outs) is semidet.
+%
+%   Call Module:Name(Args..., Outs...) once (Outs a list of NOut values)
+%   under guarded/2: a goal still running after Limit seconds (0: no
+%   limit), or interrupted by Ctrl-C, throws stop(Why, File, Line).
+call_limited(Limit, Module, Name, Args, NOut, Outs) :-
+    must_be(number, Limit),
+    must_be(list, Args),
+    must_be(nonneg, NOut),
+    length(Outs, NOut),
+    append(Args, Outs, All),
+    Goal =.. [Name|All],
+    guarded(Limit, once(Module:Goal)).
+
+%!  halt_hook is det.
+%
+%   at_halt/1 hook: while a query of the Python bridge is running (not
+%   the interactive toplevel), cancel the halt. Python
+%   (halt_requested/0, a foreign predicate of the open engine) notes it
+%   and ends the query with an error; while a file is being loaded the
+%   halt is also collected as an error at its file and line.
+halt_hook :-
+    (   catch(crs_bridge:halt_requested, _, fail)
+    ->  (   collecting(File)
+        ->  record_message(error, crs_halt_refused, File)
+        ;   true
+        ),
+        cancel_halt(crs_halt_refused)
+    ;   true
+    ).
+
+:- at_halt(crs_bridge:halt_hook).
 
 %!  message_text(+Term, -Text) is det.
 %
@@ -447,6 +562,11 @@ class PrologEngine:
         self._reraised: dict[str, BaseException] = {}
         self._ids = itertools.count(1)
         self._token = f"{os.getpid()}-{id(self)}"
+        # halt/0,1 seen during the running query (crs_bridge:halt_hook) and
+        # whether the interactive toplevel runs (where halt is the user's).
+        self._halted = False
+        self._in_toplevel = False
+        self._consulting = False
         self._attach()
         self._install_bridge()
         if not self._once_raw("crs_bridge", "claim", [self._token]):
@@ -454,6 +574,7 @@ class PrologEngine:
                 "a Prolog engine is already open in this process "
                 "(pyswip's engine is process-global: close the open Session first)"
             )
+        self.register_foreign("halt_requested", self._halt_requested, 0, 0, "crs_bridge")
 
     # ------------------------------------------------------------------ setup
 
@@ -498,6 +619,30 @@ class PrologEngine:
             raise error
         if not ok:
             raise CrsError("cannot install the Prolog bridge module")
+
+    # ------------------------------------------------------------------ halt
+
+    def _halt_requested(self) -> bool:
+        """``crs_bridge:halt_requested/0``: should the halt under way be cancelled?
+
+        Called by the bridge's ``at_halt/1`` hook. While a query of this
+        engine runs (outside the interactive toplevel) the halt is noted
+        and cancelled, so ``halt/0,1`` ends the query with
+        :class:`~crs_py.errors.HaltError` instead of ending the process.
+        """
+        if self._depth == 0 or self._in_toplevel or self._closed:
+            return False
+        self._halted = True
+        return True
+
+    def _check_halt(self) -> None:
+        """Raise HaltError once the outermost query that called halt has ended."""
+        if self._halted and self._depth == 0 and not self._consulting:
+            self._halted = False
+            raise HaltError(
+                "halt/0,1 was called from Prolog: refused, the query is ended "
+                "and the process keeps running"
+            )
 
     # ---------------------------------------------------------------- checks
 
@@ -565,9 +710,66 @@ class PrologEngine:
         self._check()
         self._enter()
         try:
-            return self._raw_call(module, name, args, n_out)
-        finally:
+            result = self._raw_call(module, name, args, n_out)
+        except CrsError as exc:
             self._leave()
+            if self._halted and self._depth == 0 and not self._consulting:
+                self._check_halt_from(exc)
+            raise
+        except BaseException:
+            self._leave()
+            raise
+        self._leave()
+        self._check_halt()
+        return result
+
+    def _check_halt_from(self, exc: BaseException) -> None:
+        try:
+            self._check_halt()
+        except HaltError as halt:
+            raise halt from exc
+
+    def call_limited(
+        self, module: str, name: str, args: Sequence[Value], n_out: int,
+        time_limit_s: float,
+    ) -> tuple[Value, ...] | None:
+        """:meth:`call` with a wall-clock time limit and Ctrl-C honoured.
+
+        Args:
+            module: The module the predicate is looked up in.
+            name: The predicate's name.
+            args: Input arguments (flat values).
+            n_out: Number of output arguments.
+            time_limit_s: Seconds the goal may run (0: no limit).
+
+        Raises:
+            InputError: The goal ran longer than ``time_limit_s`` (e.g. a
+                helper clause of a trusted file that loops) or was
+                interrupted with Ctrl-C.
+            UnknownSkillError, ParameterError, PrologError: as :meth:`call`.
+        """
+        try:
+            result = self.call(
+                "crs_bridge", "call_limited",
+                [float(time_limit_s), module, name, list(args), n_out], 1,
+            )
+        except PrologError as exc:
+            if exc.term.startswith("stop(time_limit("):
+                raise InputError(
+                    f"{module}:{name}: still running after {time_limit_s:g} s "
+                    "(an endless loop in a helper clause?); stopped"
+                ) from exc
+            if exc.term.startswith("stop(interrupted"):
+                raise InputError(f"{module}:{name}: interrupted (Ctrl-C)") from exc
+            raise
+        if result is None:
+            return None
+        outs = result[0]
+        if outs == [] and n_out == 0:
+            return ()
+        if not isinstance(outs, list) or len(outs) != n_out:
+            raise CrsError(f"call_limited returned {outs!r}")
+        return tuple(outs)
 
     def once(self, goal: str) -> dict[str, Value] | None:
         """Parse and run a goal text once in module ``user``.
@@ -607,12 +809,14 @@ class PrologEngine:
         """
         self._check()
         self._enter()
+        self._in_toplevel = True
         try:
             self._raw_call(
                 "crs_bridge", "toplevel", ["true" if line_editing else "false"], 0,
                 flags=_pl.PL_Q_CATCH_EXCEPTION,
             )
         finally:
+            self._in_toplevel = False
             self._leave()
 
     def _once_raw(self, module: str, name: str, args: Sequence[Value]) -> bool:
@@ -858,8 +1062,14 @@ class PrologEngine:
         module: str = "user",
         track: bool = True,
         reload: bool = True,
+        safe: bool = False,
+        time_limit_s: float = 0.0,
     ) -> None:
         """Load (or reload) a Prolog file; any error or warning undoes the load.
+
+        Ctrl-C stops the load, and so does ``time_limit_s``, with a
+        :class:`~crs_py.errors.SkillFileError` at the file and line it had
+        reached; a ``halt/0,1`` while loading is refused the same way.
 
         Args:
             path: The file to load.
@@ -869,9 +1079,15 @@ class PrologEngine:
                 library passes ``False`` and stays loaded in the process.
             reload: Load the file even when it is loaded already (user
                 files); ``False`` loads it once per process (libraries).
+            safe: Read the file as data first and load it only if every
+                term passes (``safe_load:safe_load_file/3``; the module
+                ``safe_load`` must be loaded); ``False`` consults it as
+                SWI-Prolog does (trusted code).
+            time_limit_s: Wall-clock seconds the load may take (0: none).
 
         Raises:
-            SkillFileError: The file is missing, or loading it printed an
+            SkillFileError: The file is missing, something in it was refused
+                (safe loading), or loading it printed an
                 error or a warning; the first message gives file:line:column,
                 all of them are in the exception's ``messages``.
         """
@@ -879,10 +1095,16 @@ class PrologEngine:
         file = str(Path(path).resolve())
         if not Path(file).is_file():
             raise SkillFileError(str(path), 0, 0, "no such file")
-        result = self.call(
-            "crs_bridge", "consult_checked",
-            [file, module, "true" if reload else "not_loaded"], 1,
-        )
+        self._consulting = True
+        try:
+            result = self.call(
+                "crs_bridge", "consult_checked",
+                [file, module, "true" if reload else "not_loaded",
+                 "safe" if safe else "trusted", float(time_limit_s)], 1,
+            )
+        finally:
+            self._consulting = False
+            self._halted = False
         raw = result[0] if result else []
         messages = [_load_message(m) for m in raw] if isinstance(raw, list) else []
         if messages:

@@ -24,6 +24,13 @@ Lifetime rules (pyswip's engine is process-global):
   :class:`~crs_py.errors.SkillFileError` (file:line:column) and is unloaded
   again first, so nothing half-loaded runs. When the constructor's files
   fail, the Session is closed before the exception propagates.
+* User files are loaded safely by default: read as data first, and loaded
+  only when every term is a skill-language term, a helper clause whose body
+  library(sandbox) accepts, or an allowed directive (``docs/security.md``);
+  ``trusted=True`` consults them as SWI-Prolog does, for your own code.
+  Either way a load is stopped after ``load_time_limit_s`` or by Ctrl-C,
+  and ``halt/0,1`` from Prolog raises :class:`~crs_py.errors.HaltError`
+  instead of ending the process.
 
 Example (run a task on the simulated arm; see ``docs/python.md``)::
 
@@ -56,6 +63,15 @@ if TYPE_CHECKING:  # the scheduler imports this module; import it lazily
 LIBRARY_FILE = "crs.pl"
 """The file of ``crs_py.prolog`` that loads the whole skill language."""
 
+SAFE_LOADER_FILE = "safe_load.pl"
+"""The file of ``crs_py.prolog`` that checks a skill file before it is loaded."""
+
+LOAD_TIME_LIMIT_S = 30.0
+"""Default wall-clock seconds a user file may take to load."""
+
+QUERY_TIME_LIMIT_S = 60.0
+"""Default wall-clock seconds of a reduce/fsa/kb query of a Session."""
+
 _INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error(")
 
 VARIANTS = ("new", "legacy")
@@ -71,6 +87,13 @@ def check_variant(variant: str) -> str:
     if variant not in VARIANTS:
         raise ParameterError("variant", f"{variant!r} is not one of {', '.join(VARIANTS)}")
     return variant
+
+
+def _check_limit(key: str, value: object) -> float:
+    """A time limit in seconds: a number >= 0 (0: no limit)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or value < 0:
+        raise ParameterError(key, f"expected seconds >= 0 (0: no limit), got {value!r}")
+    return float(value)
 
 
 def _check_scenario(scenario: object) -> Scenario:
@@ -102,6 +125,11 @@ def library_dir() -> Path:
         if not (path / LIBRARY_FILE).is_file():
             raise CrsError(f"CRS_PROLOG_DIR={override}: no {LIBRARY_FILE} there")
         return path
+    return _packaged_dir()
+
+
+def _packaged_dir() -> Path:
+    """The package data directory of ``crs_py.prolog`` (no override)."""
     try:
         # A namespace package (no __init__.py) gives a MultiplexedPath, whose
         # joinpath is a real file path in the directory that holds the file.
@@ -133,11 +161,20 @@ class Session:
         api_module: The module whose predicates (``crs_fsa_json/3``...)
             the API methods call; a stand-in library used by tests has its
             own module name.
+        trusted: ``False`` (default) loads ``files`` (and later
+            :meth:`consult` calls) safely, as data checked before anything
+            runs; ``True`` consults them as SWI-Prolog does, running their
+            directives: only for code you trust.
+        load_time_limit_s: Seconds a user file may take to load (0: none).
+        query_time_limit_s: Seconds :meth:`reduce`, :meth:`fsa` and
+            :meth:`kb` may take before they stop with an
+            :class:`~crs_py.errors.InputError` (0: none).
 
     Raises:
         CrsError: Another Session is open in this process.
         ParameterError: A bad ``scenario`` or ``variant`` (nothing is opened).
-        SkillFileError: The library or a user file has an error or warning.
+        SkillFileError: The library or a user file has an error or warning,
+            or safe loading refused something in a user file.
     """
 
     def __init__(
@@ -148,10 +185,17 @@ class Session:
         variant: str = "new",
         library: bool | str | os.PathLike[str] = True,
         api_module: str = "crs",
+        trusted: bool = False,
+        load_time_limit_s: float = LOAD_TIME_LIMIT_S,
+        query_time_limit_s: float = QUERY_TIME_LIMIT_S,
     ) -> None:
         self._scenario = Scenario() if scenario is None else _check_scenario(scenario)
         self._variant = check_variant(variant)
         self._api_module = api_module
+        self._trusted = bool(trusted)
+        self._load_limit = _check_limit("load_time_limit_s", load_time_limit_s)
+        self._query_limit = _check_limit("query_time_limit_s", query_time_limit_s)
+        self._safe_ready = False
         self._engine = PrologEngine("Session")
         try:
             if library is not False:
@@ -194,14 +238,39 @@ class Session:
 
     # --------------------------------------------------------------- general
 
-    def consult(self, path: str | os.PathLike[str]) -> None:
-        """Consult a user skill file into module ``user``.
+    @property
+    def trusted(self) -> bool:
+        """Whether user files are consulted as trusted code (see the constructor)."""
+        return self._trusted
+
+    def consult(self, path: str | os.PathLike[str], *, trusted: bool | None = None) -> None:
+        """Load a user skill file into module ``user``.
+
+        Args:
+            path: The file.
+            trusted: ``True`` consults it as SWI-Prolog does (its directives
+                run); ``False`` loads it safely (``docs/security.md``);
+                ``None`` (default) as the Session was opened.
 
         Raises:
-            SkillFileError: The file is missing or has an error or warning;
-                it is unloaded again before the exception is raised.
+            SkillFileError: The file is missing, has an error or warning,
+                holds something safe loading refuses, did not load within
+                the time limit or called halt; nothing of it stays loaded.
         """
-        self._engine.consult(path, module="user")
+        trust = self._trusted if trusted is None else bool(trusted)
+        if not trust:
+            self._ensure_safe_loader()
+        self._engine.consult(
+            path, module="user", safe=not trust, time_limit_s=self._load_limit
+        )
+
+    def _ensure_safe_loader(self) -> None:
+        """Load ``safe_load.pl`` of the package (once per process)."""
+        if not self._safe_ready:
+            self._engine.consult(
+                _packaged_dir() / SAFE_LOADER_FILE, track=False, reload=False
+            )
+            self._safe_ready = True
 
     def load_library_file(self, name: str) -> None:
         """Load a file of the skill language's directory (:func:`library_dir`) into ``user``.
@@ -359,7 +428,9 @@ class Session:
         self, pred: str, args: Sequence[Value], key: str, what: str
     ) -> dict[str, Any]:
         try:
-            result = self._engine.call(self._api_module, pred, args, 1)
+            result = self._engine.call_limited(
+                self._api_module, pred, args, 1, self._query_limit
+            )
         except PrologError as exc:
             raise self._as_input_error(exc, key, what) from exc
         if result is None:
@@ -405,4 +476,5 @@ class Session:
 
 __all__ = [
     "Session", "library_dir", "check_variant", "LIBRARY_FILE", "VARIANTS", "Observer", "Text",
+    "LOAD_TIME_LIMIT_S", "QUERY_TIME_LIMIT_S",
 ]
