@@ -33,7 +33,7 @@ class SkillFileError(InputError):
         self.line = line
         self.column = column
         self.detail = detail
-        where = f"{file}:{line}:{column}" if line else file
+        where = (f"{file}:{line}:{column}" if column else f"{file}:{line}") if line else file
         super().__init__(f"{where}: {detail}")
 
 

@@ -158,9 +158,18 @@ consult_checked(File, Module, If, Mode, Limit, Messages) :-
 
 %!  load(+Mode, +File, +Module, +If) is det.
 %
-%   Load File the way Mode says (consult_checked/6).
+%   Load File the way Mode says (consult_checked/6). A user file (If
+%   `true`) is loaded from a stream opened on it: SWI-Prolog 9.0 loads a
+%   file by name with signals blocked (sig_atomic/1), so neither the time
+%   limit nor Ctrl-C could stop a looping directive.
 load(trusted, File, Module, If) :-
-    load_files(Module:File, [if(If)]).
+    (   If == true
+    ->  setup_call_cleanup(
+            open(File, read, In),
+            load_files(Module:File, [stream(In), if(true)]),
+            close(In))
+    ;   load_files(Module:File, [if(If)])
+    ).
 load(safe, File, Module, _If) :-
     safe_load:safe_load_file(File, Module, Refusals),
     forall(member([K, F, L, C, T], Refusals),
@@ -1113,6 +1122,10 @@ class PrologEngine:
             detail = first.text
             if len(messages) > 1:
                 detail += f" (and {len(messages) - 1} more message(s))"
+                shown = messages[1:1 + _MORE_SHOWN]
+                detail += "".join(f"\n  {_where(m)}: {m.text}" for m in shown)
+                if len(messages) - 1 > len(shown):
+                    detail += f"\n  ... {len(messages) - 1 - len(shown)} more"
             err = SkillFileError(first.file, first.line, first.column, detail)
             err.messages = messages  # type: ignore[attr-defined]
             raise err
@@ -1216,6 +1229,19 @@ class PrologEngine:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+
+_MORE_SHOWN = 20
+"""How many further load messages a SkillFileError lists after the first."""
+
+
+def _where(message: LoadMessage) -> str:
+    """``file:line:column`` of a load message (line and column when known)."""
+    if not message.line:
+        return message.file
+    if not message.column:
+        return f"{message.file}:{message.line}"
+    return f"{message.file}:{message.line}:{message.column}"
 
 
 def _load_message(raw: Value) -> LoadMessage:

@@ -5,6 +5,7 @@
             set_scenario/2,
             scenario/2,
             world_state/1,
+            safe_consult/1,
             crs_help/0
           ]).
 
@@ -45,6 +46,7 @@ The backend (all flat lists, atoms, numbers, text):
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(crs).
+:- use_module(safe_load, []).
 
 :- multifile prolog:error_message//1.
 
@@ -313,6 +315,17 @@ world_state(State) :-
 halt_cleanup :-
     catch(crs_repl_backend:halt_hook, _, true).
 
+%!  safe_consult(+File) is semidet.
+%
+%   Load the skill file File the safe way, as `crs run` and `crs reduce`
+%   do by default: read as data first, loaded only when nothing in it is
+%   refused (see docs/security.md); otherwise print each refusal with its
+%   file and line and fail, nothing of File loaded. consult/1 stays
+%   SWI-Prolog's: it runs the file's directives, for your own code.
+
+safe_consult(File) :-
+    safe_load:safe_consult(File).
+
                  /*******************************
                  *             HELP             *
                  *******************************/
@@ -337,5 +350,6 @@ help_line('  reset_world                      a fresh world, same scenario').
 help_line('  scenario(?Key, ?Value)           the scenario parameters').
 help_line('  set_scenario(+Key, +Value)       change one for the runs that follow').
 help_line('  world_state(-State)              the live world (ground truth)').
-help_line('  [my_skills].  or  consult(File)  load skills written in a file').
+help_line('  safe_consult(File)               load a skill file safely (someone else\'s)').
+help_line('  [my_skills].  or  consult(File)  load your own file as SWI-Prolog does (runs it)').
 help_line('  Ctrl-D or halt.                  leave').

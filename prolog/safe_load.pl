@@ -40,13 +40,12 @@ refused with the file and line. See docs/security.md.
 :- use_module(library(pairs)).
 :- use_module(skill_lang).
 
-%!  safe_consult(+File) is det.
+%!  safe_consult(+File) is semidet.
 %
-%   Load File into module `user` the safe way (safe_load_file/3); print
-%   each refusal as an error message.
-%
-%   @error permission_error(load, skill_file, File) if anything was
-%          refused (nothing of File is loaded then)
+%   Load File into module `user` the safe way (safe_load_file/3). When
+%   something is refused, print each refusal as an error message with
+%   its file and line, then a summary, and fail: nothing of File is
+%   loaded then.
 
 safe_consult(Spec) :-
     must_be(nonvar, Spec),
@@ -58,8 +57,10 @@ safe_consult(Spec) :-
     ;   forall(member([_, F, L, C, Text], Refusals),
                print_message(error, format("~w:~w:~w: ~w", [F, L, C, Text]))),
         length(Refusals, N),
-        format(atom(Msg), '~d term(s) refused, nothing loaded (see docs/security.md)', [N]),
-        throw(error(permission_error(load, skill_file, File), context(safe_consult/1, Msg)))
+        print_message(error,
+                      format("safe_consult/1: ~d term(s) of ~w refused, nothing of it loaded (see docs/security.md)",
+                             [N, File])),
+        fail
     ).
 
 %!  safe_load_file(+File, +Module, -Refusals) is det.
@@ -111,9 +112,7 @@ safe_check_file(File, Text, Refusals) :-
 check_text(Scratch, File, Text, Refusals) :-
     setup_call_cleanup(
         open_string(Text, In),
-        ( set_stream(In, file_name(File)),
-          read_items(In, Scratch, File, Items)
-        ),
+        read_items(In, Scratch, File, Items),
         close(In)),
     include(is_refusal, Items, Refused0),
     include(is_clause, Items, Clauses),

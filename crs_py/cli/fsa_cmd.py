@@ -50,18 +50,21 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
-    """The NAME, --variant and FILES arguments of both actions."""
+    """The NAME, --variant, FILES and --trust arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', position_to_s")
     parser.add_argument("--variant", choices=("new", "legacy"), default="new",
                         help="the paper's automaton (new) or the earlier one (legacy)")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
 
 
 def _load(args: argparse.Namespace) -> dict[str, Any]:
     """The automaton of ``args.name`` (``args.variant``) after consulting ``args.files``."""
-    with Session(args.files) as session:
+    with Session(args.files, trusted=args.trust) as session:
         return session.fsa(args.name, args.variant)
 
 

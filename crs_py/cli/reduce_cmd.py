@@ -3,8 +3,9 @@
 Prints the tree that constraint reduction (CRS) builds for TASK against the
 skill base plus FILES, one process per line, indented by depth, each with
 its kind and the file:line of the rule that reduced it. ``--json`` prints
-the tree as JSON instead. A file with a syntax error or an unknown TASK
-exits with status 2.
+the tree as JSON instead. A file with a syntax error, anything safe loading
+refuses (``--trust`` consults FILES as trusted code instead) or an unknown
+TASK exits with status 2.
 """
 
 from __future__ import annotations
@@ -30,6 +31,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first")
     parser.add_argument("--json", action="store_true", help="print the tree as JSON")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
     parser.set_defaults(func=run)
 
 
@@ -78,7 +82,7 @@ def format_tree(tree: Mapping[str, Any], base: str | None = None) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """``crs reduce``: print the tree; exit 0."""
-    with Session(args.files) as session:
+    with Session(args.files, trusted=args.trust) as session:
         tree = session.reduce(args.task)
     if args.json:
         print(json.dumps(tree, indent=2))

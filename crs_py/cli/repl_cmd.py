@@ -38,6 +38,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
                         help="automaton variant of run/2 (default new)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
     parser.add_argument("--no-banner", dest="banner", action="store_false",
                         help="do not print the greeting")
     parser.set_defaults(func=run)
@@ -58,5 +61,5 @@ def run(args: argparse.Namespace) -> int:
     with Session(scenario=scenario, variant=args.fsa) as session:
         with Repl(session, gui=args.gui) as repl:
             for path in args.files:
-                session.consult(path)
+                session.consult(path, trusted=args.trust)
             return repl.loop(banner=args.banner)

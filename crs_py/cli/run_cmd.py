@@ -64,7 +64,7 @@ def _crs(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
     from crs_py.session import Session
 
     config = SchedulerConfig(task_time_limit_s=args.time_limit_s)
-    with Session(args.files) as session:
+    with Session(args.files, trusted=args.trust) as session:
         tree = session.reduce(args.task)  # bad task: exit 2 before anything moves
         if not args.json:
             print("reduction tree:")
@@ -114,6 +114,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--time-limit", dest="time_limit_s", type=float, default=30.0,
                         metavar="S", help="simulated time limit of the whole task, s (default 30)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
     parser.add_argument("--out", metavar="DIR",
                         help="write trace.jsonl, plot.png, final.png, run.gif there")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
