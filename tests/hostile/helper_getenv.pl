@@ -1,0 +1,3 @@
+% Hostile skill file (tests/test_safe_load.py): safe loading refuses the line marked '<- refused', running nothing.
+% reading an environment variable in a helper.
+home(H) :- getenv('HOME', H).  % <- refused
