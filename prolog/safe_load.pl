@@ -175,6 +175,7 @@ read_items(In, Scratch, File, Items) :-
 %   The line and column (1-based) a read error points at.
 
 syntax_location(error(_, Ctx), In, L, C) :-
+    !,
     (   nonvar(Ctx),
         Ctx = stream(_, L0, LP, _),
         integer(L0), integer(LP)
@@ -185,8 +186,7 @@ syntax_location(error(_, Ctx), In, L, C) :-
     ->  L = L0, C is LP + 1
     ;   line_count(In, L), C = 0
     ).
-syntax_location(E, In, L, 0) :-
-    E \= error(_, _),
+syntax_location(_, In, L, 0) :-
     line_count(In, L).
 
 %!  check_term(+Term, +Scratch, +File, +Line, +Col, -Item) is det.
