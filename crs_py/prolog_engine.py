@@ -16,7 +16,15 @@ exposes) instead of through ``pyswip.Prolog.query``, for three reasons:
 * loading: every message of kind error or warning printed while a file is
   consulted is captured by a ``user:message_hook/3`` clause with its
   file:line:column, and a file with any such message is unloaded again
-  before :class:`~crs_py.errors.SkillFileError` is raised.
+  before :class:`~crs_py.errors.SkillFileError` is raised. A file is
+  loaded either trusted (as SWI-Prolog consults it) or safely (read as data
+  and checked by ``safe_load.pl`` before anything runs); either way a time
+  limit and Ctrl-C stop a load that does not end, at the file and line it
+  was running;
+* halt: ``halt/0,1`` called while a query of the engine runs (outside the
+  interactive toplevel) is cancelled by an ``at_halt/1`` hook and the query
+  ends with :class:`~crs_py.errors.HaltError`: an embedded Prolog that
+  halts would end the Python process.
 
 Data exchanged with Prolog is flat: Python ``str`` is a Prolog atom,
 :class:`Text` a Prolog string, ``int`` an integer, ``float`` a float, and a

@@ -153,8 +153,10 @@ read_items(In, Scratch, File, Items) :-
           E, true),
     (   nonvar(E)
     ->  syntax_location(E, In, L, C),
-        message_to_codes_text(E, Msg0),
-        strip_location(Msg0, Msg),
+        (   E = error(Formal, _)
+        ->  message_to_codes_text(error(Formal, _), Msg)
+        ;   message_to_codes_text(E, Msg)
+        ),
         Items = [refused(L, C, Msg)|Rest],
         (   at_end_of_stream(In)
         ->  Rest = []
@@ -504,21 +506,6 @@ strip_module_names(T, Scratch, P) :-
     (   nonvar(T), T = M:T1, memberchk(M, [Scratch, user, system, '$syspreds'])
     ->  strip_module_names(T1, Scratch, P)
     ;   P = T
-    ).
-
-%!  strip_location(+Text0, -Text) is det.
-%
-%   Text0 without a leading `File:Line:Col: ` (the refusal names it).
-
-strip_location(Text0, Text) :-
-    (   sub_atom(Text0, B, _, A, ': '),
-        sub_atom(Text0, 0, B, _, Loc),
-        atomic_list_concat(Parts, ':', Loc),
-        append(_, [LineA, ColA], Parts),
-        atom_number(LineA, _),
-        atom_number(ColA, _)
-    ->  sub_atom(Text0, _, A, 0, Text)
-    ;   Text = Text0
     ).
 
 %!  message_to_codes_text(+Error, -Text) is det.

@@ -203,6 +203,7 @@ def test_error_classes_of_the_docs_give_their_line(batch: dict[str, Any]) -> Non
             assert got.get("line") == line, f"{name} ({mode}): {got}"
             assert got["file"].endswith(f"{name}.pl")
             assert word in got["text"], f"{name} ({mode}): {got}"
+            assert "<stream>" not in got["text"], f"{name} ({mode}): {got}"
             assert "not sufficiently instantiated" not in got["text"] or name == "var_head"
 
 
@@ -267,12 +268,25 @@ def test_examples_and_doc_skill_files_load_safely(tmp_path: Path) -> None:
     results = json.loads(proc.stdout.strip().splitlines()[-1])
     names = [p.name for p in examples] + [name for name, _b in blocks]
     for name, block, got in zip(names, [""] * len(examples) + [b for _n, b in blocks], results):
-        if block and not block.lstrip().startswith("%"):
+        first = block.lstrip().splitlines()[0] if block else ""
+        if block and not first.startswith("%"):
             # a listing of the built-in skill base, not a user's file: it
             # clashes with the built-in rules it shows, and only so
             assert "already defined" in got, f"{name}: {got}"
+        elif "refused" in first:  # a doc's example of a hostile file
+            assert ": refused " in got, f"{name}: {got}"
         else:
             assert got == "loaded", f"{name}: {got}"
+
+
+def test_security_doc_example_of_a_refused_file(tmp_path: Path) -> None:
+    blocks = [b for name, b in _doc_skill_blocks() if name.startswith("security.md")]
+    evil = next(b for b in blocks if b.startswith("% evil.pl"))
+    (tmp_path / "evil.pl").write_text(evil)
+    proc = crs("reduce", "peg_variant", "evil.pl", cwd=tmp_path)
+    assert proc.returncode == 2
+    assert "evil.pl:3:1: refused directive :-shell('touch pwned'): a skill file" in proc.stderr
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["evil.pl"]
 
 
 def test_cli_refuses_hostile_files_with_exit_2(tmp_path: Path) -> None:
