@@ -265,10 +265,15 @@ class Session:
         )
 
     def _ensure_safe_loader(self) -> None:
-        """Load ``safe_load.pl`` of the package (once per process)."""
+        """Load ``safe_load.pl`` of the package (once per process).
+
+        Its exports go into the bridge's module, not ``user``, where the
+        REPL's ``safe_consult/1`` lives.
+        """
         if not self._safe_ready:
             self._engine.consult(
-                _packaged_dir() / SAFE_LOADER_FILE, track=False, reload=False
+                _packaged_dir() / SAFE_LOADER_FILE, module="crs_bridge",
+                track=False, reload=False,
             )
             self._safe_ready = True
 
