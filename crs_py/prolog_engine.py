@@ -652,14 +652,18 @@ class PrologEngine:
         self._halted = True
         return True
 
-    def _check_halt(self) -> None:
-        """Raise HaltError once the outermost query that called halt has ended."""
+    def _check_halt(self, cause: BaseException | None = None) -> None:
+        """Raise HaltError once the outermost query that called halt has ended.
+
+        Args:
+            cause: The exception that query ended with, if any (chained).
+        """
         if self._halted and self._depth == 0 and not self._consulting:
             self._halted = False
             raise HaltError(
                 "halt/0,1 was called from Prolog: refused, the query is ended "
                 "and the process keeps running"
-            )
+            ) from cause
 
     # ---------------------------------------------------------------- checks
 
@@ -719,6 +723,8 @@ class PrologEngine:
             UnknownSkillError: The goal threw ``existence_error(skill, S)``.
             ParameterError: The goal threw ``existence_error(parameter, K)``.
             PrologError: Any other Prolog exception.
+            HaltError: The goal called ``halt/0,1`` (refused: the process
+                keeps running).
             CrsError: Wrong thread or closed engine.
 
         A call made from inside a foreign predicate (a nested call) runs as
@@ -728,23 +734,13 @@ class PrologEngine:
         self._enter()
         try:
             result = self._raw_call(module, name, args, n_out)
-        except CrsError as exc:
+        except BaseException as exc:
             self._leave()
-            if self._halted and self._depth == 0 and not self._consulting:
-                self._check_halt_from(exc)
-            raise
-        except BaseException:
-            self._leave()
+            self._check_halt(exc)
             raise
         self._leave()
         self._check_halt()
         return result
-
-    def _check_halt_from(self, exc: BaseException) -> None:
-        try:
-            self._check_halt()
-        except HaltError as halt:
-            raise halt from exc
 
     def call_limited(
         self, module: str, name: str, args: Sequence[Value], n_out: int,

@@ -318,7 +318,13 @@ class Session:
         return self._engine.call(module, name, args, n_out)
 
     def once(self, goal: str) -> dict[str, Value] | None:
-        """Run a goal text once in module ``user``; its bindings or ``None``."""
+        """Run a goal text once in module ``user``; its bindings or ``None``.
+
+        Raises:
+            HaltError: The goal called ``halt/0,1``: the query is ended, the
+                process keeps running.
+            PrologError: The goal raised a Prolog error.
+        """
         return self._engine.once(goal)
 
     def register_foreign(
