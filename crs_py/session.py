@@ -338,6 +338,63 @@ class Session:
             variant=chosen, config=config, trace=trace, observer=observer, gui=gui,
         )
 
+    def check(
+        self, variant: str = "new", model: str = "robot", exclude: Sequence[str] = ()
+    ) -> dict[str, Any]:
+        """Check the skill base before the robot moves (``docs/verification.md``).
+
+        Checks the user files consulted (or, with none, the built-in skill
+        base) for completeness, landmark sanity, reachability, traps and
+        concatenation contracts under a qualitative model of the physics.
+
+        Args:
+            variant: The automaton variant, ``"new"`` or ``"legacy"``.
+            model: The model of the physics, ``"robot"`` (the Robot's
+                contract, the default) or ``"ideal"``.
+            exclude: Rule heads (``"name/arity"``) not to check.
+
+        Returns:
+            ``{"checked": N, "findings": [...]}``; each finding has
+            ``process``, ``skill``, ``property``, ``file``, ``line``,
+            ``counterexample`` (a dry-run script: ticks of
+            ``{"d2": [force, position]}``), ``script`` (the same as Prolog
+            text), ``loop_from`` and ``message``.
+
+        Raises:
+            ParameterError: An unknown variant or model.
+        """
+        check_variant(variant)
+        if model not in ("robot", "ideal"):
+            raise ParameterError("model", f"{model!r} is not one of robot, ideal")
+        return self._decoded(
+            "verify", "verify_json", [self.files, variant, model, list(exclude)], "check"
+        )
+
+    def lint_landmarks(self, path: str | os.PathLike[str]) -> list[dict[str, Any]]:
+        """The ``control_skill/5`` terms of a file whose mode or sets do not exist.
+
+        Reads the file term by term without running or storing anything.
+
+        Returns:
+            One dict per problem: ``head``, ``name``, ``arity``, ``line``,
+            ``start`` and ``end`` (character offsets of the term), ``message``.
+        """
+        result = self._engine.call("verify", "landmark_lint_json", [str(path)], 1)
+        decoded = json.loads(str(result[0])) if result else []
+        return decoded if isinstance(decoded, list) else []
+
+    def _decoded(self, module: str, pred: str, args: Sequence[Value], what: str) -> dict[str, Any]:
+        try:
+            result = self._engine.call(module, pred, args, 1)
+        except PrologError as exc:
+            raise self._as_input_error(exc, what, what) from exc
+        if result is None or not isinstance(result[0], str):
+            raise CrsError(f"{pred} failed for {what}")
+        decoded = json.loads(result[0])
+        if not isinstance(decoded, dict):
+            raise CrsError(f"{pred} returned {type(decoded).__name__}, expected an object")
+        return decoded
+
     def kb(self) -> dict[str, Any]:
         """The knowledge base (parts, landmarks, parameters) as decoded JSON."""
         return self._json_call("crs_kb_json", [], "kb", "knowledge base")

@@ -59,6 +59,7 @@ default directions: a one-argument skill `d2`, a two-argument one
 :- use_module(skill_base).
 :- use_module(knowledge_base).
 :- use_module(executor).
+:- use_module(verify).
 
 %!  exec_handle(?Id, ?Exec) is nondet.
 %

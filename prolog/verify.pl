@@ -1,6 +1,8 @@
 :- module(verify,
           [ verify/3,
             verify_json/4,
+            verify_json/5,
+            landmark_lint_json/2,
             verify_stage/5,
             check_model/1,
             verify_model/1,
@@ -45,9 +47,11 @@ from it, `none`); the physics then keeps both values or changes one of
 them to a neighbouring value in the sense of the motion (`neg`: the
 position falls or the force rises; `pos`: the position rises or the
 force falls); the sensor reads the new values exactly. In a stage of
-several directions, a still direction may also have one value changed
-either way (the other directions move the tool: the peg drops into the
-hole). Fairness: a motion kept is eventually followed by one of its
+several directions, the contact force of a still direction may also
+change to a neighbouring value either way: the tool moving along
+another direction makes a surface begin or end under it (the peg drops
+into the hole, the chamfer pushes it sideways); its position changes
+only by its own motion. Fairness: a motion kept is eventually followed by one of its
 effects, where one is possible; a disturbance of a still direction does
 not repeat forever.
 
@@ -200,7 +204,6 @@ phys_next(neg, _, F0, P, F, P, progress) :- higher(F0, F).
 phys_next(pos, _, F, P0, F, P, progress) :- higher(P0, P).
 phys_next(pos, _, F0, P, F, P, progress) :- higher(F, F0).
 phys_next(none, true, F0, P, F, P, perturb) :- neighbour(F0, F).
-phys_next(none, true, F, P0, F, P, perturb) :- neighbour(P0, P).
 
 %!  neighbour(?V0, ?V) is nondet.
 %
@@ -1007,13 +1010,17 @@ keep_first(K-V, Seen0-Vs0, Seen-Vs) :-
 
 cs_findings(Ctx, CS, Findings) :-
     once(skill_lang:cs_decl(CS, Mode, I, S, F, File, Line)),
-    Where = File:Line,
-    (   attempt(control_skill_def(CS, _, _, _, _, Prims), Error),
-        Error == none
+    DeclWhere = File:Line,
+    (   once(skill_lang:rule_decl(CS, _, RFile, RLine))
+    ->  Where = RFile:RLine
+    ;   Where = DeclWhere
+    ),
+    attempt(control_skill_def(CS, _, _, _, _, Prims), Error),
+    (   Error == none
     ->  cs_completeness(Ctx, CS, Prims, Where, F0),
         Entry = D-cs(CS, Prims, Mode, I, S, F),
         control_skill_where(CS, D, _),
-        landmark_findings(CS, I, S, F, Where, F1),
+        landmark_findings(CS, I, S, F, DeclWhere, F1),
         (   F1 == []
         ->  cs_reachability(Ctx, CS, Entry, Where, F2)
         ;   F2 = []
@@ -1090,15 +1097,15 @@ cs_reachability(ctx(V, M, _), CS, Entry, Where, Findings) :-
     ;   Findings = []
     ).
 
-%!  attempt(:Goal, -Error) is semidet.
+%!  attempt(:Goal, -Error) is det.
 %
 %   Run Goal once: Error is `none` if it succeeds, the error term if it
-%   raises; fails if Goal fails.
+%   raises, `failed(Goal)` if it fails.
 
 :- meta_predicate attempt(0, -).
 
 attempt(Goal, Error) :-
-    catch(( once(Goal), Error = none ), E, Error = E).
+    catch(( once(Goal) -> Error = none ; Error = failed(Goal) ), E, Error = E).
 
 %!  used_in_product(+CS) is semidet.
 %
@@ -1341,8 +1348,8 @@ bind_dirs([V|Vs], [D|Ds]) :-
 %   skills before it.
 
 process_findings(Ctx, P-Where, Done0-Fs0, Done-[Fs|Fs0]) :-
-    (   attempt(process_plan(P, task(_, Skills)), Error),
-        Error == none
+    attempt(process_plan(P, task(_, Skills)), Error),
+    (   Error == none
     ->  skills_loop(Skills, Ctx, P, Where, [], Done0, Done, Fs)
     ;   message_of(Error, Msg),
         Done = Done0,
@@ -1368,8 +1375,9 @@ skills_loop([Skill|Skills], Ctx, P, Where0, Prefix, Done0, Done, Findings) :-
     ),
     (   Success == none
     ->  format(string(Msg), "the goal of ~q is not reachable under the model", [Name]),
-        (   memberchk(finding(_, Name, reachability, _, _, _, _), F1)
-        ->  F2 = []
+        (   member(finding(_, Name, Prop, _, _, _, _), F1),
+            memberchk(Prop, [reachability, concatenation, trap])
+        ->  F2 = []                     % the cause is reported already
         ;   F2 = [finding(P, Name, reachability, Where, Prefix, none, Msg)]
         ),
         Done = Done1,
@@ -1466,18 +1474,58 @@ known_state(X) :-
 %   finding as finding_json/2. Files `[]` checks the built-in skill base.
 
 verify_json(Files, Variant, Model, Json) :-
+    verify_json(Files, Variant, Model, [], Json).
+
+%!  verify_json(+Files, +Variant, +Model, +Exclude, -Json) is det.
+%
+%   As verify_json/4, not checking the rule heads Exclude (texts
+%   `Name/Arity`).
+
+verify_json(Files, Variant, Model, Exclude, Json) :-
     must_be(list, Files),
+    must_be(list, Exclude),
     maplist(to_atom, Files, Fs),
+    maplist(to_atom, [Variant, Model], [V, M]),
+    maplist(text_pi, Exclude, Excl),
     (   Fs == []
     ->  Opts = []
     ;   Opts = [files(Fs)]
     ),
-    verify([variant(Variant), model(Model)|Opts], Findings, Checked),
+    verify([variant(V), model(M), exclude(Excl)|Opts], Findings, Checked),
     maplist(finding_json, Findings, Dicts),
     with_output_to(string(Json),
                    json_write_dict(current_output,
                                    _{checked: Checked, findings: Dicts},
                                    [width(0)])).
+
+%!  text_pi(+Text, -PI) is det.
+%
+%   The predicate indicator `Name/Arity` of a text.
+%
+%   @error domain_error(predicate_indicator, Text)
+
+text_pi(Text, N/A) :-
+    (   atom_string(Atom, Text),
+        atomic_list_concat([NA, AA], '/', Atom),
+        atom_number(AA, A0), integer(A0)
+    ->  N = NA, A = A0
+    ;   domain_error(predicate_indicator, Text)
+    ).
+
+%!  landmark_lint_json(+File, -Json) is det.
+%
+%   landmark_lint/2 as JSON text: a list of `{head, name, arity, line,
+%   start, end, message}`.
+
+landmark_lint_json(File, Json) :-
+    to_atom(File, F),
+    landmark_lint(F, Problems),
+    findall(_{head: HT, name: N, arity: A, line: L, start: S, end: E, message: M},
+            ( member(problem(H, L, S, E, M), Problems),
+              term_string_nv(H, HT),
+              (   callable(H) -> functor(H, N, A) ; N = '?', A = 0 ) ),
+            Dicts),
+    with_output_to(string(Json), json_write_dict(current_output, Dicts, [width(0)])).
 
 %!  to_atom(+Text, -Atom) is det.
 %
@@ -1495,14 +1543,23 @@ to_atom(T, A) :-
 finding_json(finding(P, S, Prop, File:Line, Script, LoopFrom, Msg),
              _{process: PT, skill: ST, property: Prop, file: File, line: Line,
                counterexample: Ticks, script: ScriptText, loop_from: LF, message: Msg}) :-
-    format(string(PT), "~q", [P]),
-    format(string(ST), "~q", [S]),
+    term_string_nv(P, PT),
+    term_string_nv(S, ST),
     maplist(tick_dict, Script, Ticks),
     format(string(ScriptText), "~q", [Script]),
     (   LoopFrom == none
     ->  LF = null
     ;   LF = LoopFrom
     ).
+
+%!  term_string_nv(+Term, -String) is det.
+%
+%   String is Term written quoted, its variables as A, B, ...
+
+term_string_nv(T, S) :-
+    copy_term(T, T1),
+    numbervars(T1, 0, _),
+    format(string(S), "~W", [T1, [quoted(true), numbervars(true)]]).
 
 %!  tick_dict(+Tick, -Dict) is det.
 %
