@@ -4,6 +4,7 @@
             verify_json/5,
             landmark_lint_json/2,
             verify_stage/5,
+            verify_product_json/5,
             check_model/1,
             verify_model/1,
             robot_motion/5,
@@ -429,6 +430,40 @@ verify_stage(Variant, Model, Entries, Starts, stage(Trap, Ends)) :-
             ( member(C, [goal, switch, fail, hole]),
               once(member(end(T, C, Script, Tuple), Ends0)) ),
             Ends).
+
+%!  verify_product_json(+CS, +N, +Variant, +Model, -Json) is det.
+%
+%   Check the product of N copies of the one-direction control skill CS
+%   (a name, e.g. `approach_to`), in N directions x1..xN, as one stage
+%   started from its initial set (verify_stage/5). Json is `{"n": N,
+%   "trap": Bool, "ends": [Class...], "seconds": CPU}`: the classes of
+%   Final found and the CPU time of the check, s. For benchmarks: the
+%   product has 10^N states and is never built.
+
+verify_product_json(CS, N, Variant, Model, Json) :-
+    must_be(atom, CS),
+    must_be(positive_integer, N),
+    Head =.. [CS, d2],
+    (   control_skill_def(Head, Mode, I, S, F, Prims)
+    ->  true
+    ;   existence_error(control_skill, CS)
+    ),
+    numlist(1, N, Ks),
+    findall(D-cs(H, Prims, Mode, I, S, F),
+            ( member(K, Ks), atom_concat(x, K, D), H =.. [CS, D] ),
+            Entries),
+    findall(n([msl,msl], FV, PV), ( member([FS, PS], I), reading(FS, FV), reading(PS, PV) ), Ns),
+    findall(D-Ns, member(D-_, Entries), Starts),
+    statistics(cputime, T0),
+    verify_stage(Variant, Model, Entries, Starts, stage(Trap, Ends)),
+    statistics(cputime, T1),
+    Sec is T1 - T0,
+    truth(Trap \== none, HasTrap),
+    findall(C, member(end(_, C, _, _), Ends), Classes),
+    with_output_to(string(Json),
+                   json_write_dict(current_output,
+                                   _{n: N, trap: HasTrap, ends: Classes, seconds: Sec},
+                                   [width(0)])).
 
 %!  stage_ctx(+Variant, +Model, +Entries, -Ctx) is det.
 %

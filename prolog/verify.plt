@@ -1,0 +1,128 @@
+:- use_module(verify).
+:- use_module(executor).
+:- use_module(skill_lang).
+:- use_module(library(lists)).
+:- use_module(library(apply)).
+:- use_module(library(http/json)).
+
+%   findings(+Variant, +Model, -Pairs): Process-Property of every finding
+%   on the built-in skill base, sorted.
+
+findings(V, M, Pairs) :-
+    verify([variant(V), model(M)], Fs, _),
+    findall(P-Pr, member(finding(P, _, Pr, _, _, _, _), Fs), Pairs0),
+    msort(Pairs0, Pairs).
+
+%   replays(+Variant, +Finding): the dry run of the finding's process on
+%   its counterexample shows the property.
+
+replays(V, finding(P, _, Prop, _, Script, LoopFrom, _)) :-
+    dry_run(P, V, Script, Trace),
+    last(Trace, result(R)),
+    replay_shows(Prop, R, Trace, LoopFrom).
+
+replay_shows(concatenation, fail(skill_failed(_, no_switch(_, _))), _, _).
+replay_shows(trap, fail(script_exhausted), Trace, LoopFrom) :-
+    nth1(LoopFrom, Trace, tick(_, Sk, Ph, S, _, _)),   % item 1 is the start
+    append(_, [tick(_, Sk, Ph, S, _, _), result(_)], Trace).
+replay_shows(reachability, fail(script_exhausted), _, _).
+
+:- begin_tests(verify).
+
+test(contract_is_total_and_deterministic,
+     [forall(( verify_model(M), member(Mode, [position, force]),
+               member(O, [up, down, hold]), member(F, [less, suit, more]) ))]) :-
+    findall(Mo, robot_motion(M, Mode, O, F, Mo), Ms),
+    assertion(length(Ms, 1)).
+
+test(contract_force_up_stops_above_the_range) :-
+    once(robot_motion(robot, force, up, more, none)),
+    once(robot_motion(robot, force, hold, more, pos)),
+    once(robot_motion(ideal, force, hold, more, none)).
+
+% The built-in skill base, pinned (docs/verification.md explains each).
+test(builtin_new_robot) :-
+    findings(new, robot, Pairs),
+    assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability, touch(d2)-trap,
+                         fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
+                         fit(d1,d2)-trap ]).
+
+test(builtin_legacy_robot) :-
+    findings(legacy, robot, Pairs),
+    assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability,
+                         fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
+                         fit(d1,d2)-trap ]).
+
+test(touch_trap_comes_from_the_hold_servo) :-
+    findings(new, ideal, Pairs),
+    assertion(\+ memberchk(touch(d2)-trap, Pairs)),
+    findings(new, robot, Pairs1),
+    assertion(memberchk(touch(d2)-trap, Pairs1)).
+
+test(legacy_hole_is_a_mixed_msl_state) :-
+    verify([variant(legacy)], Fs, _),
+    forall(member(finding(_, _, concatenation, _, Script, _, _), Fs),
+           ( dry_run(fit(d1, d2), legacy, Script, Trace),
+             last(Trace, result(fail(skill_failed(_, no_switch(_, Final))))),
+             assertion(( member(_-[A, B], Final), ( A == msl, B \== msl ; B == msl, A \== msl ) )) )).
+
+test(new_hole_has_no_mixed_state) :-
+    verify([variant(new)], Fs, _),
+    forall(member(finding(_, _, concatenation, _, Script, _, _), Fs),
+           ( dry_run(fit(d1, d2), new, Script, Trace),
+             last(Trace, result(fail(skill_failed(_, no_switch(_, Final))))),
+             assertion(\+ ( member(_-[A, B], Final), A \== B, ( A == msl ; B == msl ) )) )).
+
+test(counterexamples_replay, [forall(( member(V, [new, legacy]), member(M, [robot, ideal]) ))]) :-
+    verify([variant(V), model(M)], Fs, _),
+    forall(( member(F, Fs), F = finding(_, _, Prop, _, _, _, _),
+             memberchk(Prop, [concatenation, trap, reachability]) ),
+           assertion(replays(V, F))).
+
+test(findings_name_file_and_line) :-
+    verify([], Fs, _),
+    forall(member(finding(_, _, _, File:Line, _, _, _), Fs),
+           ( assertion(atom(File)), assertion(integer(Line)), assertion(Line > 0) )).
+
+test(six_directions_without_the_product) :-
+    verify_product_json(approach_to, 6, new, robot, Json),
+    atom_json_dict(Json, D, []),
+    assertion(D.n == 6),
+    assertion(D.trap == false),
+    assertion(memberchk("goal", D.ends)),
+    verify_product_json(keep_to_leave, 6, new, robot, Json2),
+    atom_json_dict(Json2, D2, []),
+    assertion(D2.trap == true).
+
+test(product_trap_needs_every_direction) :-
+    % keep_to_leave alone can stand still; beside approach_to it cannot,
+    % since approach_to always ends (its motion is eventually followed).
+    control_skill_def(approach_to(d1), M1, I1, S1, F1, P1),
+    control_skill_def(keep_to_leave(d2), M2, I2, S2, F2, P2),
+    E1 = d1-cs(approach_to(d1), P1, M1, I1, S1, F1),
+    E2 = d2-cs(keep_to_leave(d2), P2, M2, I2, S2, F2),
+    verify_stage(new, robot, [E2], [d2-[n([msl,msl], suit, suit)]], stage(T2, _)),
+    assertion(T2 \== none),
+    verify_stage(new, robot, [E1, E2],
+                 [d1-[n([msl,msl], less, more)], d2-[n([msl,msl], suit, suit)]],
+                 stage(T12, _)),
+    assertion(T12 == none).
+
+test(bad_model, [error(domain_error(verify_model, wobbly))]) :-
+    verify([model(wobbly)], _, _).
+
+test(bad_variant, [error(domain_error(fsa_variant, old))]) :-
+    verify([variant(old)], _, _).
+
+test(lint_finds_states_that_do_not_exist) :-
+    tmp_file_stream(text, File, Out),
+    format(Out, "a(D) :=> position_to_s(D) * force_check(D).~n", []),
+    format(Out, "control_skill(a(_), position, [[l,m]],~n    [[s,x]], [[m,m]]).~n", []),
+    format(Out, "control_skill(b(_), sideways, [[l,m]], [[s,s]], [[m,m]]).~n", []),
+    close(Out),
+    landmark_lint(File, Ps),
+    delete_file(File),
+    assertion(length(Ps, 2)),
+    assertion(Ps = [problem(a(_), 2, _, _, _), problem(b(_), 4, _, _, _)]).
+
+:- end_tests(verify).
