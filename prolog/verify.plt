@@ -9,9 +9,59 @@
 %   on the built-in skill base, sorted.
 
 findings(V, M, Pairs) :-
-    verify([variant(V), model(M)], Fs, _),
+    verified(V, M, Fs),
     findall(P-Pr, member(finding(P, _, Pr, _, _, _, _), Fs), Pairs0),
     msort(Pairs0, Pairs).
+
+%   verified(+Variant, +Model, -Findings): verify/3 on the built-in base,
+%   computed once per variant and model.
+
+:- table verified/3.
+
+verified(V, M, Fs) :-
+    verify([variant(V), model(M)], Fs, _).
+
+%   joint_classes(+V, +Entries, +Starts, -Classes): the classes of Final
+%   of the stage by brute force over the product of the directions'
+%   nodes (the check that verify_stage/5 does compositionally).
+
+joint_classes(V, Entries, Starts, Classes) :-
+    Ctx = ctx(V, robot, true),
+    findall(T, joint_start(Starts, T), T0),
+    joint_bfs(T0, Ctx, Entries, T0, Reached),
+    findall(C, ( member(T, Reached), joint_class(Entries, T, C) ), Cs),
+    sort(Cs, Classes).
+
+joint_start(Starts, T) :-
+    maplist([D-Ns, D-N]>>member(N, Ns), Starts, T).
+
+joint_ended(Entries, T) :-
+    member(D-N, T), N = n(A, _, _), memberchk(D-Cs, Entries), verify:ended(D-Cs, A), !.
+
+joint_bfs([], _, _, Seen, Seen).
+joint_bfs([T|Q], Ctx, Entries, Seen0, Seen) :-
+    (   joint_ended(Entries, T)
+    ->  New = []
+    ;   findall(T1, maplist(joint_step(Ctx, Entries), T, T1), Ts),
+        sort(Ts, Ts1),
+        exclude([X]>>memberchk(X, Seen0), Ts1, New)
+    ),
+    append(Seen0, New, Seen1),
+    append(Q, New, Q1),
+    joint_bfs(Q1, Ctx, Entries, Seen1, Seen).
+
+joint_step(Ctx, Entries, D-N, D-N1) :-
+    memberchk(D-Cs, Entries),
+    verify:dir_edge(Ctx, D-Cs, N, _, N1, _).
+
+joint_class(Entries, T, C) :-
+    joint_ended(Entries, T),
+    (   forall(member(D-n(A, _, _), T), ( memberchk(D-cs(_, _, _, _, S, _), Entries), memberchk(A, S) ))
+    ->  C = goal
+    ;   member(D-n(A, _, _), T), memberchk(D-cs(_, _, _, _, _, F), Entries), memberchk(A, F)
+    ->  C = fail
+    ;   C = hole
+    ).
 
 %   replays(+Variant, +Finding): the dry run of the finding's process on
 %   its counterexample shows the property.
@@ -107,6 +157,24 @@ test(product_trap_needs_every_direction) :-
                  [d1-[n([msl,msl], less, more)], d2-[n([msl,msl], suit, suit)]],
                  stage(T12, _)),
     assertion(T12 == none).
+
+test(compositional_equals_brute_force,
+     [forall(( member(V, [new, legacy]),
+               member(CS1-CS2, [approach_to-keep_to_leave, touch_to-keep_to_leave,
+                                approach_to-approach_to, touch_to-push_to]) ))]) :-
+    H1 =.. [CS1, d1], H2 =.. [CS2, d2],
+    control_skill_def(H1, M1, I1, S1, F1, P1),
+    control_skill_def(H2, M2, I2, S2, F2, P2),
+    Entries = [d1-cs(H1, P1, M1, I1, S1, F1), d2-cs(H2, P2, M2, I2, S2, F2)],
+    findall(D-Ns, ( member(D-cs(_, _, _, I, _, _), Entries),
+                    findall(n([msl,msl], FV, PV),
+                            ( member([FS, PS], I), verify:reading(FS, FV), verify:reading(PS, PV) ), Ns) ),
+            Starts),
+    verify_stage(V, robot, Entries, Starts, stage(_, Ends)),
+    findall(C, member(end(_, C, _, _), Ends), Cs0),
+    sort(Cs0, Cs),
+    joint_classes(V, Entries, Starts, Brute),
+    assertion(Cs == Brute).
 
 test(bad_model, [error(domain_error(verify_model, wobbly))]) :-
     verify([model(wobbly)], _, _).
