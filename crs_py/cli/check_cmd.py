@@ -58,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
     except InputError as exc:
         if not args.json:
             raise
-        error = {"type": type(exc).__name__, "message": str(exc)}
+        error: dict[str, Any] = {"type": type(exc).__name__, "message": str(exc)}
         if isinstance(exc, SkillFileError):
             error.update(file=exc.file, line=exc.line)
         print(json.dumps({"error": error, "exit": 2}))

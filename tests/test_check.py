@@ -1,0 +1,165 @@
+"""Tests of ``crs check`` (docs/verification.md) with real SWI-Prolog.
+
+The findings on the built-in skill base are pinned per variant (the doc's table
+explains each); the broken file of the doc is extracted from the document and
+checked as it stands. Most cases call the CLI's ``main`` in-process (one Session
+at a time, closed again); one runs the installed ``crs`` as a real process for
+the exit status and the one-object ``--json`` contract.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from crs_py import Session
+from crs_py.cli import main
+from tests.helpers import crs
+
+DOC = Path(__file__).resolve().parent.parent / "docs" / "verification.md"
+
+PRESS = """\
+press_to(D) :=> position_check(D) * force_to_m(D).
+control_skill(press_to(_), force, [[l,s],[s,s]], [[m,s]], [[l,l]]).
+press(D) :=> press_to(D).
+"""
+
+SINK = """\
+lower_to(D) :=> position_to_l(D) * force_check(D).
+control_skill(lower_to(_), position, [[l,m]], [[l,l]],
+              [[s,m],[s,s],[s,l],[m,m],[m,s],[m,l]]).
+sink(D) :=> lower_to(D).
+"""
+
+#: (variant, skill, property, line) of every finding on the built-in base, model robot.
+BUILTIN = {
+    ("new", "push_to(d2)", "reachability", 42),
+    ("new", "touch(d2)", "trap", 56),
+    ("new", "fit(d1,d2)", "concatenation", 59),
+    ("new", "fit(d1,d2)", "trap", 59),
+    ("new", "insert(d2)", "trap", 67),
+    ("legacy", "push_to(d2)", "reachability", 42),
+    ("legacy", "fit(d1,d2)", "concatenation", 59),
+    ("legacy", "fit(d1,d2)", "trap", 59),
+    ("legacy", "insert(d2)", "trap", 67),
+}
+
+
+def broken_file_text() -> str:
+    """The ``prolog`` block of the doc's section "A broken file"."""
+    section = DOC.read_text().split("## A broken file", 1)[1]
+    blocks = re.findall(r"^```prolog\n(.*?)^```", section, flags=re.S | re.M)
+    assert len(blocks) == 1
+    return blocks[0]
+
+
+def check_json(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, dict[str, Any]]:
+    status = main(["check", *argv, "--json"])
+    out = capsys.readouterr().out
+    return status, json.loads(out)
+
+
+def test_builtin_base_every_variant_pinned(capsys: pytest.CaptureFixture[str]) -> None:
+    status, report = check_json(capsys, "--variant", "all")
+    assert status == 1 and report["exit"] == 1 and report["ok"] is False
+    assert report["variants"] == ["new", "legacy"]
+    found = {(f["variant"], f["skill"], f["property"], f["line"]) for f in report["findings"]}
+    assert found == BUILTIN
+    for f in report["findings"]:
+        assert {"skill", "property", "counterexample", "file", "line"} <= set(f)
+        assert f["file"].endswith("skill_base.pl")
+        for tick in f["counterexample"]:
+            for force, position in tick.values():
+                assert force in ("less", "suit", "more") and position in ("less", "suit", "more")
+
+
+def test_legacy_holes_go_through_mixed_msl_states(capsys: pytest.CaptureFixture[str]) -> None:
+    _, report = check_json(capsys, "--variant", "legacy")
+    holes = [f for f in report["findings"] if f["property"] == "concatenation"]
+    assert len(holes) == 2
+    assert all(re.search(r"\[msl,[msl]\]|\[[msl],msl\]", f["message"]) for f in holes)
+    assert all("d2-[msl,s]" in f["message"] for f in holes)
+
+
+def test_touch_trap_is_the_robots_hold(capsys: pytest.CaptureFixture[str]) -> None:
+    """The new variant's touch trap goes away with a Robot whose force hold keeps the force."""
+    _, robot = check_json(capsys)
+    _, ideal = check_json(capsys, "--model", "ideal")
+    assert ("touch(d2)", "trap") in {(f["skill"], f["property"]) for f in robot["findings"]}
+    assert ("touch(d2)", "trap") not in {(f["skill"], f["property"]) for f in ideal["findings"]}
+
+
+def test_counterexamples_replay_in_the_dry_run(capsys: pytest.CaptureFixture[str]) -> None:
+    _, report = check_json(capsys)
+    with Session() as session:
+        for f in report["findings"]:
+            trace = session.call(
+                "crs", "crs_dry_run_json",
+                [f["process"], "new", json.dumps(f["counterexample"])], 1)
+            assert trace is not None
+            result = json.loads(str(trace[0]))["result"]
+            if f["property"] == "concatenation":
+                assert "no_switch" in result
+            else:
+                assert result == "fail(script_exhausted)"
+
+
+def test_broken_file_of_the_doc(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "broken.pl"
+    path.write_text(broken_file_text())
+    status, report = check_json(capsys, str(path))
+    assert status == 1
+    found = sorted((f["line"], f["property"], f["skill"]) for f in report["findings"])
+    assert found == [(5, "landmarks", "bad_set(A)"),
+                     (13, "concatenation", "dive(d2)"),
+                     (16, "reachability", "stuck_to(d2)")]
+    assert all(f["file"] == str(path.resolve()) for f in report["findings"])
+    hole = next(f for f in report["findings"] if f["property"] == "concatenation")
+    assert hole["counterexample"] == [{"d2": ["less", "less"]}, {"d2": ["less", "suit"]},
+                                      {"d2": ["less", "suit"]}]
+    assert main(["check", str(path)]) == 1
+    text = capsys.readouterr().out
+    assert "broken.pl:5: bad_set(A): landmarks" in text
+    assert "broken.pl:13: dive(d2): concatenation" in text
+    assert "broken.pl:16: stuck_to(d2): reachability" in text
+
+
+def test_press_to_needs_a_drive_the_robot_never_makes(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "press.pl"
+    path.write_text(PRESS)
+    status, report = check_json(capsys, str(path))
+    assert status == 1
+    [trap] = report["findings"]
+    assert (trap["skill"], trap["property"]) == ("press(d2)", "trap")
+    loop = trap["counterexample"][trap["loop_from"] - 1:]
+    assert [tick["d2"][0] for tick in loop] == ["more", "suit"]
+
+
+def test_a_sound_file_passes_and_session_check(tmp_path: Path,
+                                               capsys: pytest.CaptureFixture[str]) -> None:
+    path = tmp_path / "sink.pl"
+    path.write_text(SINK)
+    status, report = check_json(capsys, str(path), "--variant", "all")
+    assert (status, report["ok"], report["findings"]) == (0, True, [])
+    with Session([path]) as session:
+        assert session.check("legacy")["findings"] == []
+        assert session.check()["checked"] == report["checked"]
+
+
+def test_cli_exit_status_and_one_json_object(tmp_path: Path) -> None:
+    proc = crs("check", "--json")
+    assert proc.returncode == 1
+    assert json.loads(proc.stdout)["exit"] == 1
+    missing = crs("check", str(tmp_path / "nope.pl"), "--json")
+    assert missing.returncode == 2
+    error = json.loads(missing.stdout)
+    assert error["exit"] == 2 and "nope.pl" in error["error"]["message"]
+    bad = tmp_path / "syntax.pl"
+    bad.write_text("touch_again(D) :=> approach_to(D) >>.\n")
+    proc = crs("check", str(bad))
+    assert proc.returncode == 2 and "syntax.pl:1" in proc.stderr
