@@ -409,13 +409,14 @@ shortest_path(Starts, Edges, _Entry, To, Inputs) :-
 %!  verify_stage(+Variant, +Model, +Entries, +Starts, -Result) is det.
 %
 %   Check one stage (a product of the control skills Entries, one per
-%   direction) compositionally, without building the product: Starts is
-%   a list `Dir-Nodes` of start nodes per direction. Result is
+%   direction, `Dir-cs(CS, Prims, Mode, Initial, Success, Fail)`)
+%   compositionally, without building the product. Starts is a list
+%   `Dir-Nodes` of start nodes `n([F,P], ForceValue, PosValue)` per
+%   direction. The stage is taken alone: its goal the AND of the
+%   directions' success sets, no next stage. Result is
 %   `stage(Trap, Ends)`: Trap is `none` or `trap(Prefix, Loop)` (joint
-%   input sequences), Ends the list of `end(Tick, Class, Script, Tuple)`
-%   per class of Final found first (Class `goal`, `switch`, `fail` or
-%   `hole` as the context given by option... here: a stage alone, its
-%   goal the AND of its success sets, no next stage).
+%   input sequences), Ends one `end(Tick, Class, Script, Tuple)` per
+%   class of Final found (`goal`, `fail`, `hole`), the first in time.
 
 verify_stage(Variant, Model, Entries, Starts, stage(Trap, Ends)) :-
     check_variant(Variant),
@@ -1202,6 +1203,10 @@ primitive_findings(V, Findings) :-
 
 reach_prim(Ts, States) :-
     reach_prim_([msl], Ts, [msl], States).
+
+%!  reach_prim_(+Queue, +Transitions, +Seen0, -Seen) is det.
+%
+%   Breadth-first closure for reach_prim/2.
 
 reach_prim_([], _, S, S).
 reach_prim_([X|Q], Ts, Seen0, Seen) :-

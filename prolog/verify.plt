@@ -176,6 +176,19 @@ test(compositional_equals_brute_force,
     joint_classes(V, Entries, Starts, Brute),
     assertion(Cs == Brute).
 
+test(adjustment_that_no_stage_takes_back) :-
+    tmp_file_stream(text, File, Out),
+    format(Out, "hold_to(D) :=> force_to_s(D) * position_check(D).~n", []),
+    format(Out, "control_skill(hold_to(_), force, [[s,l]], [[m,m]], [[l,m]]).~n", []),
+    format(Out, "slide(D1, D2) :=> approach_to(D1) * hold_to(D2).~n", []),
+    close(Out),
+    setup_call_cleanup(
+        consult(File),
+        verify([files([File])], Fs, _),
+        ( unload_file(File), delete_file(File) )),
+    findall(S-L, member(finding(_, S, adjustment, _:L, _, _, _), Fs), Adj),
+    assertion(Adj = [slide(d1, d2)-3|_]).
+
 test(bad_model, [error(domain_error(verify_model, wobbly))]) :-
     verify([model(wobbly)], _, _).
 
