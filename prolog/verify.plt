@@ -4,6 +4,9 @@
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(http/json)).
+:- use_module(library(assoc)).
+:- use_module(library(ordsets)).
+:- use_module(library(pairs)).
 
 %   findings(+Variant, +Model, -Pairs): Process-Property of every finding
 %   on the built-in skill base, sorted.
@@ -62,6 +65,79 @@ joint_class(Entries, T, C) :-
     ->  C = fail
     ;   C = hole
     ).
+
+%   joint_trap(+V, +Entries, +Starts): by brute force over the product
+%   of two directions, some fair loop of non-ended joint states without
+%   disturbances is reachable (Emerson-Lei fixpoint: keep the states
+%   that have a calm successor kept and reach, for every direction, a
+%   kept state where that direction's motion is not owed or is made).
+
+joint_trap(V, Entries, Starts) :-
+    Ctx = ctx(V, robot, true),
+    findall(T, joint_start(Starts, T), T0),
+    joint_bfs(T0, Ctx, Entries, T0, Reached),
+    exclude(joint_ended(Entries), Reached, Live0),
+    list_to_ord_set(Live0, Live),
+    findall(X-(Y-Ks), ( member(X, Live), joint_edge(Ctx, Entries, X, Y, Ks),
+                        \+ memberchk(perturb, Ks), ord_memberchk(Y, Live) ), Pairs),
+    msort(Pairs, Sorted),
+    group_pairs_by_key(Sorted, Grouped),
+    list_to_assoc(Grouped, Succ),
+    length(Entries, N),
+    findall(I-(Free-Prog),
+            ( between(1, N, I),
+              findall(X, ( member(X, Live), owes_nothing(Ctx, Entries, I, X) ), Free0),
+              list_to_ord_set(Free0, Free),
+              findall(X-Y, ( member(X-(Y-Ks), Pairs), nth1(I, Ks, progress) ), Prog) ),
+            Fulfil),
+    fixpoint(Fulfil, Succ, Live, Z),
+    Z \== [].
+
+joint_edge(Ctx, Entries, X, Y, Ks) :-
+    maplist(joint_step_kind(Ctx, Entries), X, Y, Ks).
+
+joint_step_kind(Ctx, Entries, D-N, D-N1, K) :-
+    memberchk(D-Cs, Entries),
+    verify:dir_edge(Ctx, D-Cs, N, _, N1, K).
+
+%   owes_nothing: at X direction I owes no motion.
+owes_nothing(Ctx, Entries, I, X) :-
+    nth1(I, X, D-Node),
+    memberchk(D-Cs, Entries),
+    \+ verify:justice_enabled(Ctx, D-Cs, Node).
+
+fixpoint(Fulfil, Succ, Z0, Z) :-
+    include(kept(Fulfil, Succ, Z0), Z0, Z1),
+    (   Z1 == Z0
+    ->  Z = Z0
+    ;   fixpoint(Fulfil, Succ, Z1, Z)
+    ).
+
+%   kept: X has a successor in Z and reaches in Z, for every direction,
+%   a state that owes nothing or a progress edge inside Z.
+kept(Fulfil, Succ, Z, X) :-
+    succ_in(Succ, Z, X, [_|_]),
+    reach_in(Succ, Z, [X], [X], R),
+    forall(member(_-(Free-Prog), Fulfil),
+           (   ord_intersection(R, Free, [_|_])
+           ->  true
+           ;   member(A-B, Prog), ord_memberchk(A, R), ord_memberchk(B, Z)
+           ->  true
+           )).
+
+succ_in(Succ, Z, X, Ys) :-
+    (   get_assoc(X, Succ, Outs)
+    ->  findall(Y, ( member(Y-_, Outs), ord_memberchk(Y, Z) ), Ys0), sort(Ys0, Ys)
+    ;   Ys = []
+    ).
+
+reach_in(_, _, [], Seen, Seen).
+reach_in(Succ, Z, [X|Q], Seen0, Seen) :-
+    succ_in(Succ, Z, X, Ys0),
+    ord_subtract(Ys0, Seen0, Ys),
+    ord_union(Seen0, Ys, Seen1),
+    append(Q, Ys, Q1),
+    reach_in(Succ, Z, Q1, Seen1, Seen).
 
 %   replays(+Variant, +Finding): the dry run of the finding's process on
 %   its counterexample shows the property.
@@ -161,7 +237,8 @@ test(product_trap_needs_every_direction) :-
 test(compositional_equals_brute_force,
      [forall(( member(V, [new, legacy]),
                member(CS1-CS2, [approach_to-keep_to_leave, touch_to-keep_to_leave,
-                                approach_to-approach_to, touch_to-push_to]) ))]) :-
+                                approach_to-approach_to, touch_to-push_to,
+                                keep_to_leave-push_to, touch_to-touch_to]) ))]) :-
     H1 =.. [CS1, d1], H2 =.. [CS2, d2],
     control_skill_def(H1, M1, I1, S1, F1, P1),
     control_skill_def(H2, M2, I2, S2, F2, P2),
@@ -174,7 +251,12 @@ test(compositional_equals_brute_force,
     findall(C, member(end(_, C, _, _), Ends), Cs0),
     sort(Cs0, Cs),
     joint_classes(V, Entries, Starts, Brute),
-    assertion(Cs == Brute).
+    assertion(Cs == Brute),
+    verify_stage(V, robot, Entries, Starts, stage(Trap, _)),
+    (   joint_trap(V, Entries, Starts)
+    ->  assertion(Trap \== none)
+    ;   assertion(Trap == none)
+    ).
 
 test(adjustment_that_no_stage_takes_back) :-
     tmp_file_stream(text, File, Out),

@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import Any
 
 from crs_py.cli._intermixed import make_intermixed
-from crs_py.errors import InputError, SkillFileError
+from crs_py.errors import CrsError, InputError, SkillFileError
 from crs_py.session import VARIANTS, Session
 
 MODELS = ("robot", "ideal")
@@ -55,14 +55,15 @@ def run(args: argparse.Namespace) -> int:
     variants = list(VARIANTS) if args.variant == "all" else [args.variant]
     try:
         findings, checked = check_files(list(args.files), variants, args.model)
-    except InputError as exc:
+    except CrsError as exc:
         if not args.json:
             raise
+        code = 2 if isinstance(exc, InputError) else 1
         error: dict[str, Any] = {"type": type(exc).__name__, "message": str(exc)}
         if isinstance(exc, SkillFileError):
             error.update(file=exc.file, line=exc.line)
-        print(json.dumps({"error": error, "exit": 2}))
-        return 2
+        print(json.dumps({"error": error, "exit": code}))
+        return code
     status = 1 if findings else 0
     if args.json:
         print(json.dumps({
