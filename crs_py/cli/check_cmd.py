@@ -47,6 +47,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         help="model of the physics (default robot: the Robot's contract)")
     parser.add_argument("--json", action="store_true",
                         help="print one JSON object with the findings")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
     parser.set_defaults(func=run)
 
 
@@ -54,7 +57,7 @@ def run(args: argparse.Namespace) -> int:
     """``crs check``: print the findings; exit 0 if none, 1 with findings, 2 bad input."""
     variants = list(VARIANTS) if args.variant == "all" else [args.variant]
     try:
-        findings, checked = check_files(list(args.files), variants, args.model)
+        findings, checked = check_files(list(args.files), variants, args.model, args.trust)
     except CrsError as exc:
         if not args.json:
             raise
@@ -79,9 +82,12 @@ def run(args: argparse.Namespace) -> int:
 
 
 def check_files(
-    files: list[Path], variants: list[str], model: str
+    files: list[Path], variants: list[str], model: str, trusted: bool = False
 ) -> tuple[list[dict[str, Any]], int]:
     """Load ``files`` into a Session and check them with every variant.
+
+    ``trusted`` consults them as trusted code (their directives run); by
+    default they are loaded safely, as ``crs run`` does.
 
     Returns:
         The findings (each with ``variant`` added) and the number of
@@ -93,7 +99,8 @@ def check_files(
     """
     findings: list[dict[str, Any]] = []
     checked = 0
-    with tempfile.TemporaryDirectory(prefix="crs-check-") as tmp, Session() as session:
+    with tempfile.TemporaryDirectory(prefix="crs-check-") as tmp, \
+            Session(trusted=trusted) as session:
         renamed: dict[str, str] = {}
         lint: list[dict[str, Any]] = []
         exclude: list[str] = []
