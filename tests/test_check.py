@@ -50,9 +50,13 @@ BUILTIN = {
 
 
 def broken_file_text() -> str:
-    """The ``prolog`` block of the doc's section "A broken file"."""
+    """The ``prolog broken`` block of the doc's section "A broken file".
+
+    (Marked ``broken`` so that the check that every skill file of the docs
+    loads safely, tests/test_safe_load.py, leaves it out: it must not load.)
+    """
     section = DOC.read_text().split("## A broken file", 1)[1]
-    blocks = re.findall(r"^```prolog\n(.*?)^```", section, flags=re.S | re.M)
+    blocks = re.findall(r"^```prolog broken\n(.*?)^```", section, flags=re.S | re.M)
     assert len(blocks) == 1
     return blocks[0]
 
