@@ -8,57 +8,63 @@
 :- use_module(library(ordsets)).
 :- use_module(library(pairs)).
 
-%   findings(+Variant, +Model, -Pairs): Process-Property of every finding
+%   vt_findings(+Variant, +Model, -Pairs): Process-Property of every finding
 %   on the built-in skill base, sorted.
 
-findings(V, M, Pairs) :-
-    verified(V, M, Fs),
+vt_findings(V, M, Pairs) :-
+    vt_verified(V, M, Fs),
     findall(P-Pr, member(finding(P, _, Pr, _, _, _, _), Fs), Pairs0),
     msort(Pairs0, Pairs).
 
-%   verified(+Variant, +Model, -Findings): verify/3 on the built-in base,
+%   vt_verified(+Variant, +Model, -Findings): verify/3 on the built-in base,
 %   computed once per variant and model.
 
-:- table verified/3.
+:- table vt_verified/3.
 
-verified(V, M, Fs) :-
+vt_verified(V, M, Fs) :-
     verify([variant(V), model(M)], Fs, _).
 
-%   joint_classes(+V, +Entries, +Starts, -Classes): the classes of Final
+%   vt_joint_classes(+V, +Entries, +Starts, -Classes): the classes of Final
 %   of the stage by brute force over the product of the directions'
 %   nodes (the check that verify_stage/5 does compositionally).
 
-joint_classes(V, Entries, Starts, Classes) :-
+vt_joint_classes(V, Entries, Starts, Classes) :-
     Ctx = ctx(V, robot, true),
-    findall(T, joint_start(Starts, T), T0),
-    joint_bfs(T0, Ctx, Entries, T0, Reached),
-    findall(C, ( member(T, Reached), joint_class(Entries, T, C) ), Cs),
+    findall(T, vt_joint_start(Starts, T), T0),
+    vt_joint_bfs(T0, Ctx, Entries, T0, Reached),
+    findall(C, ( member(T, Reached), vt_joint_class(Entries, T, C) ), Cs),
     sort(Cs, Classes).
 
-joint_start(Starts, T) :-
-    maplist([D-Ns, D-N]>>member(N, Ns), Starts, T).
+vt_joint_start(Starts, T) :-
+    maplist(vt_pick, Starts, T).
 
-joint_ended(Entries, T) :-
+vt_pick(D-Ns, D-N) :-
+    member(N, Ns).
+
+vt_joint_ended(Entries, T) :-
     member(D-N, T), N = n(A, _, _), memberchk(D-Cs, Entries), verify:ended(D-Cs, A), !.
 
-joint_bfs([], _, _, Seen, Seen).
-joint_bfs([T|Q], Ctx, Entries, Seen0, Seen) :-
-    (   joint_ended(Entries, T)
+vt_in(List, X) :-
+    memberchk(X, List).
+
+vt_joint_bfs([], _, _, Seen, Seen).
+vt_joint_bfs([T|Q], Ctx, Entries, Seen0, Seen) :-
+    (   vt_joint_ended(Entries, T)
     ->  New = []
-    ;   findall(T1, maplist(joint_step(Ctx, Entries), T, T1), Ts),
+    ;   findall(T1, maplist(vt_joint_step(Ctx, Entries), T, T1), Ts),
         sort(Ts, Ts1),
-        exclude([X]>>memberchk(X, Seen0), Ts1, New)
+        exclude(vt_in(Seen0), Ts1, New)
     ),
     append(Seen0, New, Seen1),
     append(Q, New, Q1),
-    joint_bfs(Q1, Ctx, Entries, Seen1, Seen).
+    vt_joint_bfs(Q1, Ctx, Entries, Seen1, Seen).
 
-joint_step(Ctx, Entries, D-N, D-N1) :-
+vt_joint_step(Ctx, Entries, D-N, D-N1) :-
     memberchk(D-Cs, Entries),
     verify:dir_edge(Ctx, D-Cs, N, _, N1, _).
 
-joint_class(Entries, T, C) :-
-    joint_ended(Entries, T),
+vt_joint_class(Entries, T, C) :-
+    vt_joint_ended(Entries, T),
     (   forall(member(D-n(A, _, _), T), ( memberchk(D-cs(_, _, _, _, S, _), Entries), memberchk(A, S) ))
     ->  C = goal
     ;   member(D-n(A, _, _), T), memberchk(D-cs(_, _, _, _, _, F), Entries), memberchk(A, F)
@@ -66,19 +72,19 @@ joint_class(Entries, T, C) :-
     ;   C = hole
     ).
 
-%   joint_trap(+V, +Entries, +Starts): by brute force over the product
+%   vt_joint_trap(+V, +Entries, +Starts): by brute force over the product
 %   of two directions, some fair loop of non-ended joint states without
 %   disturbances is reachable (Emerson-Lei fixpoint: keep the states
 %   that have a calm successor kept and reach, for every direction, a
 %   kept state where that direction's motion is not owed or is made).
 
-joint_trap(V, Entries, Starts) :-
+vt_joint_trap(V, Entries, Starts) :-
     Ctx = ctx(V, robot, true),
-    findall(T, joint_start(Starts, T), T0),
-    joint_bfs(T0, Ctx, Entries, T0, Reached),
-    exclude(joint_ended(Entries), Reached, Live0),
+    findall(T, vt_joint_start(Starts, T), T0),
+    vt_joint_bfs(T0, Ctx, Entries, T0, Reached),
+    exclude(vt_joint_ended(Entries), Reached, Live0),
     list_to_ord_set(Live0, Live),
-    findall(X-(Y-Ks), ( member(X, Live), joint_edge(Ctx, Entries, X, Y, Ks),
+    findall(X-(Y-Ks), ( member(X, Live), vt_joint_edge(Ctx, Entries, X, Y, Ks),
                         \+ memberchk(perturb, Ks), ord_memberchk(Y, Live) ), Pairs),
     msort(Pairs, Sorted),
     group_pairs_by_key(Sorted, Grouped),
@@ -86,38 +92,38 @@ joint_trap(V, Entries, Starts) :-
     length(Entries, N),
     findall(I-(Free-Prog),
             ( between(1, N, I),
-              findall(X, ( member(X, Live), owes_nothing(Ctx, Entries, I, X) ), Free0),
+              findall(X, ( member(X, Live), vt_owes_nothing(Ctx, Entries, I, X) ), Free0),
               list_to_ord_set(Free0, Free),
               findall(X-Y, ( member(X-(Y-Ks), Pairs), nth1(I, Ks, progress) ), Prog) ),
             Fulfil),
-    fixpoint(Fulfil, Succ, Live, Z),
+    vt_fixpoint(Fulfil, Succ, Live, Z),
     Z \== [].
 
-joint_edge(Ctx, Entries, X, Y, Ks) :-
-    maplist(joint_step_kind(Ctx, Entries), X, Y, Ks).
+vt_joint_edge(Ctx, Entries, X, Y, Ks) :-
+    maplist(vt_joint_step_kind(Ctx, Entries), X, Y, Ks).
 
-joint_step_kind(Ctx, Entries, D-N, D-N1, K) :-
+vt_joint_step_kind(Ctx, Entries, D-N, D-N1, K) :-
     memberchk(D-Cs, Entries),
     verify:dir_edge(Ctx, D-Cs, N, _, N1, K).
 
 %   owes_nothing: at X direction I owes no motion.
-owes_nothing(Ctx, Entries, I, X) :-
+vt_owes_nothing(Ctx, Entries, I, X) :-
     nth1(I, X, D-Node),
     memberchk(D-Cs, Entries),
     \+ verify:justice_enabled(Ctx, D-Cs, Node).
 
-fixpoint(Fulfil, Succ, Z0, Z) :-
-    include(kept(Fulfil, Succ, Z0), Z0, Z1),
+vt_fixpoint(Fulfil, Succ, Z0, Z) :-
+    include(vt_kept(Fulfil, Succ, Z0), Z0, Z1),
     (   Z1 == Z0
     ->  Z = Z0
-    ;   fixpoint(Fulfil, Succ, Z1, Z)
+    ;   vt_fixpoint(Fulfil, Succ, Z1, Z)
     ).
 
 %   kept: X has a successor in Z and reaches in Z, for every direction,
 %   a state that owes nothing or a progress edge inside Z.
-kept(Fulfil, Succ, Z, X) :-
-    succ_in(Succ, Z, X, [_|_]),
-    reach_in(Succ, Z, [X], [X], R),
+vt_kept(Fulfil, Succ, Z, X) :-
+    vt_succ_in(Succ, Z, X, [_|_]),
+    vt_reach_in(Succ, Z, [X], [X], R),
     forall(member(_-(Free-Prog), Fulfil),
            (   ord_intersection(R, Free, [_|_])
            ->  true
@@ -125,35 +131,46 @@ kept(Fulfil, Succ, Z, X) :-
            ->  true
            )).
 
-succ_in(Succ, Z, X, Ys) :-
+vt_succ_in(Succ, Z, X, Ys) :-
     (   get_assoc(X, Succ, Outs)
     ->  findall(Y, ( member(Y-_, Outs), ord_memberchk(Y, Z) ), Ys0), sort(Ys0, Ys)
     ;   Ys = []
     ).
 
-reach_in(_, _, [], Seen, Seen).
-reach_in(Succ, Z, [X|Q], Seen0, Seen) :-
-    succ_in(Succ, Z, X, Ys0),
+vt_reach_in(_, _, [], Seen, Seen).
+vt_reach_in(Succ, Z, [X|Q], Seen0, Seen) :-
+    vt_succ_in(Succ, Z, X, Ys0),
     ord_subtract(Ys0, Seen0, Ys),
     ord_union(Seen0, Ys, Seen1),
     append(Q, Ys, Q1),
-    reach_in(Succ, Z, Q1, Seen1, Seen).
+    vt_reach_in(Succ, Z, Q1, Seen1, Seen).
 
-%   replays(+Variant, +Finding): the dry run of the finding's process on
+%   vt_replays(+Variant, +Finding): the dry run of the finding's process on
 %   its counterexample shows the property.
 
-replays(V, finding(P, _, Prop, _, Script, LoopFrom, _)) :-
+vt_replays(V, finding(P, _, Prop, _, Script, LoopFrom, _)) :-
     dry_run(P, V, Script, Trace),
     last(Trace, result(R)),
-    replay_shows(Prop, R, Trace, LoopFrom).
+    vt_replay_shows(Prop, R, Trace, LoopFrom).
 
-replay_shows(concatenation, fail(skill_failed(_, no_switch(_, _))), _, _).
-replay_shows(trap, fail(script_exhausted), Trace, LoopFrom) :-
+vt_replay_shows(concatenation, fail(skill_failed(_, no_switch(_, _))), _, _).
+vt_replay_shows(trap, fail(script_exhausted), Trace, LoopFrom) :-
     nth1(LoopFrom, Trace, tick(_, Sk, Ph, S, _, _)),   % item 1 is the start
     append(_, [tick(_, Sk, Ph, S, _, _), result(_)], Trace).
-replay_shows(reachability, fail(script_exhausted), _, _).
+vt_replay_shows(reachability, fail(script_exhausted), _, _).
 
-:- begin_tests(verify).
+%   The tests run when verify.pl is the file swipl was started on (as
+%   tests/test_plunit.py does for each .plt), not again each time another
+%   module's tests load this file with load_test_files/1.
+
+vt_own_run :-
+    current_prolog_flag(os_argv, Argv),
+    member(A, Argv),
+    atom(A),
+    sub_atom(A, _, _, 0, 'verify.pl'),
+    !.
+
+:- begin_tests(verify, [condition(vt_own_run)]).
 
 test(contract_is_total_and_deterministic,
      [forall(( verify_model(M), member(Mode, [position, force]),
@@ -168,21 +185,21 @@ test(contract_force_up_stops_above_the_range) :-
 
 % The built-in skill base, pinned (docs/verification.md explains each).
 test(builtin_new_robot) :-
-    findings(new, robot, Pairs),
+    vt_findings(new, robot, Pairs),
     assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability, touch(d2)-trap,
                          fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
                          fit(d1,d2)-trap ]).
 
 test(builtin_legacy_robot) :-
-    findings(legacy, robot, Pairs),
+    vt_findings(legacy, robot, Pairs),
     assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability,
                          fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
                          fit(d1,d2)-trap ]).
 
 test(touch_trap_comes_from_the_hold_servo) :-
-    findings(new, ideal, Pairs),
+    vt_findings(new, ideal, Pairs),
     assertion(\+ memberchk(touch(d2)-trap, Pairs)),
-    findings(new, robot, Pairs1),
+    vt_findings(new, robot, Pairs1),
     assertion(memberchk(touch(d2)-trap, Pairs1)).
 
 test(legacy_hole_is_a_mixed_msl_state) :-
@@ -203,7 +220,7 @@ test(counterexamples_replay, [forall(( member(V, [new, legacy]), member(M, [robo
     verify([variant(V), model(M)], Fs, _),
     forall(( member(F, Fs), F = finding(_, _, Prop, _, _, _, _),
              memberchk(Prop, [concatenation, trap, reachability]) ),
-           assertion(replays(V, F))).
+           assertion(vt_replays(V, F))).
 
 test(findings_name_file_and_line) :-
     verify([], Fs, _),
@@ -250,10 +267,10 @@ test(compositional_equals_brute_force,
     verify_stage(V, robot, Entries, Starts, stage(_, Ends)),
     findall(C, member(end(_, C, _, _), Ends), Cs0),
     sort(Cs0, Cs),
-    joint_classes(V, Entries, Starts, Brute),
+    vt_joint_classes(V, Entries, Starts, Brute),
     assertion(Cs == Brute),
     verify_stage(V, robot, Entries, Starts, stage(Trap, _)),
-    (   joint_trap(V, Entries, Starts)
+    (   vt_joint_trap(V, Entries, Starts)
     ->  assertion(Trap \== none)
     ;   assertion(Trap == none)
     ).
