@@ -298,6 +298,8 @@ def test_cli_refuses_hostile_files_with_exit_2(tmp_path: Path) -> None:
     assert "shell_then_syntax_error.pl:4:1: refused directive" in shell.stderr
     loop = crs("fsa", "stats", "approach_to", str(HOSTILE / "loop_directive.pl"), cwd=tmp_path)
     assert loop.returncode == 2 and "loop_directive.pl:3" in loop.stderr
+    init = crs("check", str(HOSTILE / "initialization2.pl"), cwd=tmp_path)
+    assert init.returncode == 2 and "initialization2.pl:4:1: refused directive" in init.stderr
     assert sorted(p.name for p in tmp_path.iterdir()) == []
 
 
