@@ -7,6 +7,12 @@
 guard_to(D) :=> position_check(D) * force_check(D).
 control_skill(guard_to(_), force, [[s,s],[l,s]], [[s,l]], [[m,s]]).
 guarded(D1, D2) :=> approach_to(D1) * guard_to(D2).
+% Two stages whose initial sets overlap in D1 ([m,s] is in both), so that
+% resuming after an adjustment has two stages to choose from.
+near_to(D) :=> position_to_s(D) * force_check(D).
+control_skill(near_to(_), position, [[l,m],[m,s]], [[l,s]], [[l,l]]).
+overlap(D1, D2) :=> near_to(D1) * keep_to_leave(D2) >> touch_to(D1) * keep_to_leave(D2).
+skill_goal(overlap(D1, D2), [[D1-success(touch_to(D1)), D2-initial(keep_to_leave(D2))]]).
 
 %   run(+Task, +Variant, +Script, -Result, -Events): dry run, returning
 %   the result and every event (without tick numbers) in order.
@@ -208,16 +214,69 @@ test(exec_tick_after_done) :-
     exec_tick(E1, [d2-in(suit,suit)], E2, C2, St2),
     assertion(E2 == E1), assertion(C2 == []), assertion(St2 == St1).
 
-test(adjust_limit) :-
-    % d2 lifts off over and over: each adjustment succeeds, the skill
-    % resumes, until the limit stops it.
-    adjust_limit(Max),
-    Cycle = [ [d1-in(less,more), d2-in(less,more)], [d1-in(less,more), d2-in(less,more)],
-              [d1-in(less,more), d2-in(less,suit)], [d1-in(less,more), d2-in(less,suit)] ],
-    N is Max + 2,
+%   One lift-off of d2 in fit(d1,d2): keep_to_leave(d2) fails at [l,m],
+%   approach_to(d2) brings it back to [l,s], the stage resumes.
+lift_off([ [d1-in(less,more), d2-in(less,more)], [d1-in(less,more), d2-in(less,more)],
+           [d1-in(less,more), d2-in(less,suit)], [d1-in(less,more), d2-in(less,suit)] ]).
+
+%   fit(d1,d2) with N lift-offs of d2, then d1 butts and the skill ends.
+fit_lift_offs(N, Script) :-
+    lift_off(Cycle),
     rep(N, Cycle, Cycles),
     append(Cycles, Flat),
-    run(fit(d1, d2), new, [[d1-in(less,more), d2-in(suit,suit)]|Flat], R, _),
+    End = [ [d1-in(less,suit), d2-in(suit,suit)], [d1-in(less,suit), d2-in(suit,suit)],
+            [d1-in(suit,suit), d2-in(suit,suit)], [d1-in(suit,suit), d2-in(suit,suit)] ],
+    append([[[d1-in(less,more), d2-in(suit,suit)]], Flat, End], Script).
+
+adjust_count(Events, N) :-
+    aggregate_all(count, member(adjust(_, _, _), Events), N).
+
+test(adjust_limit_reached_still_succeeds) :-
+    % Exactly Max adjustments are allowed: the skill still succeeds.
+    adjust_limit(Max),
+    fit_lift_offs(Max, S),
+    run(fit(d1, d2), new, S, R, E),
+    adjust_count(E, N),
+    assertion(N == Max),
+    assertion(R == success).
+
+test(adjust_limit_one_more_fails) :-
+    % The (Max+1)-th lift-off is not adjusted: the skill fails at once.
+    adjust_limit(Max),
+    Max1 is Max + 1,
+    fit_lift_offs(Max1, S),
+    run(fit(d1, d2), new, S, R, E),
+    adjust_count(E, N),
+    assertion(N == Max),
     assertion(R == fail(skill_failed(fit(d1,d2), adjust_limit(Max)))).
+
+test(adjust_limit_is_small) :-
+    % The limit the two tests above sit on is a real bound, not 0.
+    adjust_limit(Max),
+    assertion((integer(Max), Max >= 1, Max =< 32)).
+
+test(resume_at_the_interrupted_stage) :-
+    % D1 is at [m,s], in the initial of both stages, when the adjustment of
+    % d2 in the second stage ends: the skill resumes at the second stage
+    % (the interrupted one), not at the first that would accept.
+    run(overlap(d1, d2), new,
+        [ [d1-in(less,more), d2-in(suit,suit)],     % d1 [l,m]
+          [d1-in(less,suit), d2-in(suit,suit)],
+          [d1-in(less,suit), d2-in(suit,suit)],     % d1 [l,s]: switch to stage 2
+          [d1-in(more,suit), d2-in(suit,suit)],
+          [d1-in(more,suit), d2-in(suit,suit)],     % d1 [m,s]
+          [d1-in(more,suit), d2-in(less,more)],
+          [d1-in(more,suit), d2-in(less,more)],     % d2 [l,m]: keep_to_leave fails
+          [d1-in(more,suit), d2-in(less,suit)],
+          [d1-in(more,suit), d2-in(less,suit)],     % d2 [l,s]: adjusted, resume
+          [d1-in(suit,suit), d2-in(less,suit)],
+          [d1-in(suit,suit), d2-in(less,suit)] ],   % d1 [s,s]: goal
+        R, E),
+    assertion(memberchk(switch(near_to(d1)*keep_to_leave(d2), touch_to(d1)*keep_to_leave(d2),
+                               [d1-[l,s], d2-[s,s]]), E)),
+    assertion(memberchk(adjusted(d2, approach_to(d2), [l,s]), E)),
+    include([X]>>(X = resume(_)), E, Resumes),
+    assertion(Resumes == [resume(touch_to(d1)*keep_to_leave(d2))]),
+    assertion(R == success).
 
 :- end_tests(executor).
