@@ -6,11 +6,13 @@ Not a test module (pytest collects ``test_*.py`` only); import it as
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 #: The repository root (the working directory of every ``crs`` child process).
 REPO = Path(__file__).resolve().parents[1]
@@ -41,3 +43,24 @@ def crs(*args: str, cwd: Path = REPO, timeout: float = 120.0,
     env["PYTHONUNBUFFERED"] = "1"
     return subprocess.run([str(CRS), *args], capture_output=True, text=True, timeout=timeout,
                           cwd=cwd, env=env, stdin=subprocess.DEVNULL)
+
+
+def one_json(stdout: str) -> dict[str, Any]:
+    """The one JSON object that is the whole of ``stdout`` (the ``--json`` contract).
+
+    Anything else on stdout (a second object, a progress line, a banner) fails
+    the caller's test: a program that reads ``--json`` output reads it all.
+
+    Raises:
+        AssertionError: ``stdout`` is not exactly one JSON object (and blanks).
+    """
+    text = stdout.strip()
+    try:
+        decoded, end = json.JSONDecoder().raw_decode(text)
+    except json.JSONDecodeError as exc:
+        raise AssertionError(f"stdout does not start with a JSON object ({exc}):\n{stdout[:400]}") from None
+    if end != len(text):
+        raise AssertionError(f"stdout holds more than one JSON object; after it:\n{text[end:end + 400]}")
+    if not isinstance(decoded, dict):
+        raise AssertionError(f"stdout is JSON but not an object: {type(decoded).__name__}")
+    return decoded

@@ -10,14 +10,14 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Iterator
+from typing import Any, Iterator
 
 import pytest
 
 from crs_py.scenario import Scenario
 from crs_py.scheduler import SchedulerConfig, run_task
 from crs_py.session import Session
-from tests.helpers import FIXTURES, REPO, crs
+from tests.helpers import FIXTURES, REPO, crs, one_json
 
 EXAMPLES = REPO / "examples"
 SEEDS = range(20)
@@ -27,12 +27,6 @@ SEEDS = range(20)
 def session() -> Iterator[Session]:
     with Session() as s:
         yield s
-
-
-def last_json(stdout: str) -> dict[str, object]:
-    line = [ln for ln in stdout.splitlines() if ln.startswith("{")][-1]
-    decoded: dict[str, object] = json.loads(line)
-    return decoded
 
 
 @pytest.mark.parametrize("fixture", sorted(FIXTURES))
@@ -64,16 +58,134 @@ def test_process_time_limit_ends_the_task_cleanly(session: Session) -> None:
     assert result.steps[-1].final == "timeout"
 
 
-def test_legacy_automaton_runs_the_same_task(session: Session) -> None:
-    result = run_task(session, "peg_in_hole", Scenario(seed=2), variant="legacy", trace=False)
-    assert result.reason  # success or a named failure, never an exception
-    assert result.peak_force_n < 40.0
+#: The states of a control skill's product in each variant: new collapses every
+#: pair with an msl to [msl,msl] (10 states); legacy is the plain product (16).
+KNOWN = ("m", "s", "l")
+NEW_STATES = {"[msl,msl]"} | {f"[{f},{p}]" for f in KNOWN for p in KNOWN}
+LEGACY_STATES = {f"[{f},{p}]" for f in ("msl", *KNOWN) for p in ("msl", *KNOWN)}
+
+
+def _states_in_trace(path: Path) -> set[str]:
+    """Every control-skill state of every tick of a ``trace.jsonl``."""
+    states: set[str] = set()
+    for line in path.read_text(encoding="utf-8").splitlines():
+        states.update(json.loads(line)["states"].values())
+    return states
+
+
+def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> list[dict[str, Any]]:
+    """Every ``--out`` file of a crs-controller run, against the run's own figures.
+
+    Returns the decoded trace records.
+    """
+    import numpy as np
+    from PIL import Image
+
+    from crs_py.cli.run_cmd import FINAL_SIZE, GIF_MAX_FRAMES, GIF_SIZE
+
+    assert sorted(p.name for p in out.iterdir()) == [
+        "final.png", "plot.png", "run.gif", "scenario.toml", "summary.json", "trace.jsonl"]
+    scenario = Scenario.from_file(str(out / "scenario.toml"))
+    assert scenario.to_dict() == report["scenario"]
+    assert json.loads((out / "summary.json").read_text(encoding="utf-8")) == report
+    records = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
+    # One record per control tick, 1/control_hz apart, ending at the run's time.
+    dt = 1.0 / scenario.control_hz
+    assert len(records) == round(report["sim_time_s"] / dt)
+    times = [r["t_s"] for r in records]
+    assert all(b - a == pytest.approx(dt, abs=1e-6) for a, b in zip(times, times[1:]))
+    assert times[-1] == pytest.approx(report["sim_time_s"], abs=1e-6)
+    # Every tick's process is the step of the timeline that was running then.
+    for step in report["steps"]:
+        inside = [r["process"] for r in records if step["t_start_s"] < r["t_s"] < step["t_end_s"]]
+        assert inside and set(inside) == {step["process"]}, step
+    assert _states_in_trace(out / "trace.jsonl") <= states
+    # The measured peak is the largest force magnitude of the trace.
+    peak = max(float(np.linalg.norm(r["F_Tool_T"][:3])) for r in records)
+    assert peak == pytest.approx(report["peak_force_n"], abs=1e-3)
+    with Image.open(out / "plot.png") as im:
+        assert im.format == "PNG" and im.size[0] >= 400
+    with Image.open(out / "final.png") as im:
+        assert im.format == "PNG" and im.size == FINAL_SIZE
+        pixels = np.asarray(im.convert("RGB").resize((64, 48))).reshape(-1, 3)
+    assert len(np.unique(pixels, axis=0)) > 20  # the scene, not a blank frame
+    with Image.open(out / "run.gif") as im:
+        assert im.format == "GIF" and im.size == GIF_SIZE
+        assert 1 < im.n_frames <= GIF_MAX_FRAMES
+    return records
+
+
+def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
+    """``--fsa legacy`` runs the legacy automaton: its trace holds mixed-msl states
+    (only the legacy product has them: approach_to's position leaves m through msl
+    while its force stays l), and the skill still succeeds. touch(d2) keeps it short."""
+    out = tmp_path / "legacy"
+    proc = crs("run", "touch(d2)", "--fsa", "legacy", "--json", "--seed", "2", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    report = one_json(proc.stdout)
+    assert report["fsa"] == "legacy" and report["success"] is True and report["reason"] == "success"
+    assert [(s["process"], s["final"]) for s in report["steps"]] == [
+        ("approach_to(d2)", "[d2-[l,s]]"), ("touch_to(d2)", "[d2-[s,s]]")]
+    _check_artefacts(out, report, LEGACY_STATES)
+    mixed = {s for s in _states_in_trace(out / "trace.jsonl") if "msl" in s and s != "[msl,msl]"}
+    assert mixed, "no mixed-msl state: the run did not use the legacy automaton"
+
+
+def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
+    """``make demo``'s own command (``crs run peg_in_hole --out DIR``, new automaton)."""
+    out = tmp_path / "demo"
+    proc = crs("run", "peg_in_hole", "--out", str(out))
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+    assert "SUCCESS (inserted)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
+    report = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert report["fsa"] == "new" and report["controller"] == "crs"
+    records = _check_artefacts(out, report, NEW_STATES)
+    # The last tick is the one the task ended in (no process any more).
+    assert [r["process"] for r in records[-2:]] == ["push_to(d2)", "none"]
+    assert report["insertion_depth_mm"] == pytest.approx(report["scenario"]["hole_depth_mm"], abs=0.6)
+
+
+def test_believed_success_is_not_enough(session: Session) -> None:
+    """A world fault: debris 1.2 mm thick lies at the bottom of the hole, and the
+    model's bottom band is lenient (2 mm), so push_to reaches [s,s] on the debris.
+    The executor believes success; the ground truth (the shaft is 1.2 mm short of
+    the bottom, past the 0.5 mm tolerance) must make the run a failure."""
+    import pybullet as p
+
+    from crs_py.frames import pose_to_pq, translation
+    from crs_py.kb import part_facts
+    from crs_py.scheduler import Scheduler
+    from crs_sim.cell import Cell
+
+    scenario = Scenario(seed=3)
+    facts = part_facts(scenario, session)
+    band = facts["params"]["bottom_band_mm"]
+    session.kb_set_param("bottom_band_mm", 2.0)
+    try:
+        cell = Cell(scenario, kb=facts)
+        try:
+            world = cell.world
+            thick_m, side_m = 1.2e-3, 0.8 * world.spec.hole_side_m
+            debris_T = translation((0.0, 0.0, -world.spec.hole_depth_m + thick_m / 2))
+            pos, orn = pose_to_pq(world.X_WT_true @ debris_T)
+            shape = p.createCollisionShape(p.GEOM_BOX, halfExtents=[side_m / 2, side_m / 2, thick_m / 2],
+                                           physicsClientId=world.client)
+            p.createMultiBody(0.0, shape, -1, list(pos), list(orn), physicsClientId=world.client)
+            result = Scheduler(session, cell, trace=False).run("peg_in_hole")
+        finally:
+            cell.close()
+    finally:
+        session.kb_set_param("bottom_band_mm", band)
+    assert result.steps[-1].process == "push_to(d2)" and result.steps[-1].final == "[d2-[s,s]]"
+    assert result.insertion_depth_mm == pytest.approx(scenario.hole_depth_mm - 1.2, abs=0.3)
+    assert not result.success
+    assert result.reason == "believed_success_not_inserted"
 
 
 def test_cli_json_contract() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--seed", "4")
     assert proc.returncode == 0, proc.stderr
-    report = last_json(proc.stdout)
+    report = one_json(proc.stdout)
     for key in ("success", "reason", "sim_time_s", "peak_force_n", "insertion_depth_mm", "steps"):
         assert key in report
     assert report["success"] is True and report["controller"] == "crs"
@@ -81,7 +193,19 @@ def test_cli_json_contract() -> None:
     assert isinstance(steps, list) and steps
     for step in steps:
         assert set(step) >= {"process", "final", "t_start_s", "t_end_s"}
-    assert steps[0]["final"] == "[d2-[l,s]]" or steps[0]["final"].startswith("[d2-")
+    # The timeline is the reduced task, stage after stage without gaps, ending with
+    # the run; each Final is the state that ended that stage (approach_to(d2)
+    # stops in the band above the surface before contact, touch_to at contact).
+    assert [s["process"] for s in steps[:2]] == ["approach_to(d2)", "touch_to(d2)"]
+    assert steps[-1]["process"] == "push_to(d2)"
+    assert [s["final"] for s in steps[:2]] == ["[d2-[l,s]]", "[d2-[s,s]]"]
+    assert steps[-1]["final"] == "[d2-[s,s]]"
+    assert all(a["t_end_s"] == b["t_start_s"] for a, b in zip(steps, steps[1:]))
+    # The task ends one control tick after its last stage did (the world steps once more).
+    dt = 1.0 / report["scenario"]["control_hz"]  # type: ignore[index]
+    assert steps[0]["t_start_s"] == 0.0
+    assert report["sim_time_s"] - steps[-1]["t_end_s"] == pytest.approx(dt, abs=1e-6)
+    assert report["reason"] == "inserted" and report["fsa"] == "new"
 
 
 def test_cli_readable_output_has_tree_timeline_and_result() -> None:
@@ -96,7 +220,7 @@ def test_cli_readable_output_has_tree_timeline_and_result() -> None:
 def test_user_file_task_runs_from_the_cli() -> None:
     proc = crs("run", "peg_and_feel", str(EXAMPLES / "feel_wall.pl"), "--json", "--seed", "3")
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    report = last_json(proc.stdout)
+    report = one_json(proc.stdout)
     processes = [s["process"] for s in report["steps"]]  # type: ignore[index]
     assert processes[-1] == "touch_to(d1)", processes
     assert report["steps"][-1]["final"] == "[d1-[s,s]]"  # type: ignore[index]
@@ -108,14 +232,14 @@ def test_user_file_task_runs_from_the_cli() -> None:
 def test_sensor_dropout_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
     assert proc.returncode == 1, proc.stderr
-    assert last_json(proc.stdout)["reason"] == "sensor_fault"
+    assert one_json(proc.stdout)["reason"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
 
 
 def test_task_time_out_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--time-limit", "0.5")
     assert proc.returncode == 1, proc.stderr
-    report = last_json(proc.stdout)
+    report = one_json(proc.stdout)
     assert report["reason"] == "timeout(task)"
     assert float(report["sim_time_s"]) <= 0.6  # type: ignore[arg-type]
 
@@ -123,7 +247,7 @@ def test_task_time_out_fails_cleanly() -> None:
 def test_force_limit_stop_holds_below_the_limit() -> None:
     proc = crs("run", "ram", str(EXAMPLES / "ram.pl"), "--json")
     assert proc.returncode == 1, proc.stderr
-    report = last_json(proc.stdout)
+    report = one_json(proc.stdout)
     assert report["reason"] == "force_limit"
     assert float(report["peak_force_n"]) < 40.0  # type: ignore[arg-type]
 
@@ -147,7 +271,7 @@ def test_syntax_error_in_skill_file_exits_2_with_file_line(tmp_path: Path) -> No
 def test_time_limit_declared_in_a_skill_file() -> None:
     proc = crs("run", "quick_touch", str(EXAMPLES / "quick_touch.pl"), "--json")
     assert proc.returncode == 1, proc.stderr
-    report = last_json(proc.stdout)
+    report = one_json(proc.stdout)
     assert report["reason"] == "timeout(touch_to(d2))"
     last = report["steps"][-1]  # type: ignore[index]
     assert last["process"] == "touch_to(d2)" and last["final"] == "timeout"
