@@ -2,19 +2,32 @@
 
 from __future__ import annotations
 
-import json
+import time
+from typing import Any
 
 import pytest
 
-from tests.helpers import crs
+from crs_py.scenario import Scenario
+from tests.helpers import crs, one_json
+
+
+def _timed(*argv: str, timeout: float = 120.0) -> tuple[dict[str, Any], float]:
+    """Run ``crs *argv`` and return its one JSON object and the wall time it took, s."""
+    t0 = time.perf_counter()
+    proc = crs(*argv, timeout=timeout)
+    wall_s = time.perf_counter() - t0
+    assert proc.returncode == 0, proc.stderr
+    return one_json(proc.stdout), wall_s
 
 
 def test_bench_sim_json_keys_and_positive_numbers() -> None:
-    proc = crs("bench", "sim", "--json", "--ticks", "40")
-    assert proc.returncode == 0, proc.stderr
-    report = json.loads(proc.stdout)
+    report, wall_s = _timed("bench", "sim", "--json", "--ticks", "40")
     assert report["bench"] == "sim"
-    assert report["steps_per_tick"] == 4
+    # The scenario's own rates (independent of the bench): 1 kHz physics, 250 Hz control.
+    sc = Scenario()
+    assert report["steps_per_tick"] == round(sc.physics_hz / sc.control_hz) == 4
+    # The timed ticks of both situations fit in the wall time of the whole process.
+    assert sum(40 / report[s]["ticks_per_s"] for s in ("free", "contact")) < wall_s
     for situation in ("free", "contact"):
         rate = report[situation]
         assert rate["ticks"] == 40
@@ -24,8 +37,8 @@ def test_bench_sim_json_keys_and_positive_numbers() -> None:
         # The three timed parts fit in a tick's wall time.
         parts_s = (rate["sensor_us"] + rate["command_us"] + rate["advance_us"]) * 1e-6
         assert parts_s <= 1.05 / rate["ticks_per_s"]
-        assert rate["bare_ticks_per_s"] == round(rate["bare_steps_per_s"] / 4, 1) or \
-            abs(rate["bare_ticks_per_s"] - rate["bare_steps_per_s"] / 4) < 0.1
+        # Faster than real time is not a given, but a tick is bounded by the wall clock.
+        assert 40 / rate["bare_steps_per_s"] * 4 < wall_s
     # The contact bench really presses (4-6 N target); the free one touches nothing.
     assert report["contact"]["mean_force_n"] > 2.0
     assert report["free"]["mean_force_n"] < 2.0
@@ -54,23 +67,22 @@ CRS_KEYS = ("crs_tick_us", "scripted_tick_us", "physics_tick_us", "crs_share_us"
 @pytest.mark.parametrize("argv", [["bench"], ["bench", "crs", "--phase", "contact"]])
 def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
     """Bare ``crs bench`` is the CRS-vs-scripted bench; a tiny real measurement, no timing goals."""
-    proc = crs(*argv, "--json", "--ticks", "12", "--rounds", "2", timeout=300)
-    assert proc.returncode == 0, proc.stderr
-    report = json.loads(proc.stdout)
+    report, wall_s = _timed(*argv, "--json", "--ticks", "12", "--rounds", "2", timeout=300)
     assert report["bench"] == "crs" and report["task"] == "peg_in_hole"
     assert report["ticks"] == 12 and report["rounds"] == 2
     assert report["phase"] == ("fit" if len(argv) == 1 else "contact")
     for key in CRS_KEYS:
         assert report[key] > 0, key
-    # The parts and the share add up to the CRS tick; the ratio is the ratio of the ticks.
-    parts = report["sensor_us"] + report["command_us"] + report["advance_us"] + report["crs_share_us"]
-    assert abs(parts - report["crs_tick_us"]) < 0.5
-    assert abs(report["ratio_crs_to_scripted"]
-               - report["crs_tick_us"] / report["scripted_tick_us"]) < 1e-3
-    assert report["prolog_call_us"] < report["crs_share_us"]
-    # A difference of two noisy means (it may be negative over 12 ticks).
-    assert abs(report["crs_share_diff_us"]
-               - (report["crs_tick_us"] - report["scripted_tick_us"])) < 0.5
+    # Figures the bench does not derive from one another: the Prolog call is timed
+    # inside the CRS share, each part of a tick inside the tick, and all the timed
+    # ticks of both controllers inside the wall time of the process.
+    assert report["prolog_call_us"] < report["crs_share_us"] < report["crs_tick_us"]
+    for part in ("sensor_us", "command_us", "advance_us"):
+        assert report[part] < report["crs_tick_us"], part
+    timed_s = 12 * (report["crs_tick_us"] + report["scripted_tick_us"]) * 1e-6
+    assert timed_s < wall_s
+    # The goals are those docs/performance.md states.
+    assert report["goals"] == {"ratio_crs_to_scripted_max": 1.5, "crs_share_us_max": 100.0}
     assert set(report["goals_met"]) == {"ratio_crs_to_scripted", "crs_share_us"}
     # Each controller timed its 12 ticks, alternating, in runs of the same seed.
     for who in ("crs", "scripted"):

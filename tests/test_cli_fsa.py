@@ -16,6 +16,7 @@ from typing import Any
 import pytest
 
 from crs_py import fsa_render
+from crs_py.errors import ParameterError
 from tests.helpers import crs
 
 
@@ -191,5 +192,6 @@ def test_render_formats() -> None:
     dot = fsa_render.to_dot(SMALL)
     assert fsa_render.render(dot, "dot") == dot.encode()
     assert fsa_render.render(dot, "svg").lstrip().startswith(b"<?xml")
-    with pytest.raises(Exception, match="format"):
+    with pytest.raises(ParameterError, match="format") as err:
         fsa_render.render(dot, "gif")
+    assert err.value.key == "format" and "'gif'" in str(err.value)

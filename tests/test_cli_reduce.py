@@ -9,8 +9,12 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
+from typing import Any
+
 from crs_py.cli.reduce_cmd import format_tree
-from tests.helpers import crs
+from tests.helpers import REPO, crs, one_json
+
+SKILL_BASE = REPO / "prolog" / "skill_base.pl"
 
 
 def test_peg_in_hole_tree_shows_skills_and_rule_locations() -> None:
@@ -26,12 +30,36 @@ def test_peg_in_hole_tree_shows_skills_and_rule_locations() -> None:
     assert any(line.startswith(("├─", "└─")) for line in lines[1:])
 
 
+def _rule_line(head: str) -> int:
+    """The line of skill_base.pl whose rule starts with ``head``, read from the file."""
+    lines = SKILL_BASE.read_text(encoding="utf-8").splitlines()
+    return next(i for i, line in enumerate(lines, 1) if line.startswith(head))
+
+
+def _shape(node: dict[str, Any]) -> tuple[Any, ...]:
+    return (node["process"], node["kind"], tuple(_shape(c) for c in node["children"]))
+
+
 def test_json_tree() -> None:
+    """touch(d2) reduces as skill_base.pl writes it, each rule node at its own line."""
     proc = crs("reduce", "touch(d2)", "--json")
     assert proc.returncode == 0, proc.stderr
-    tree = json.loads(proc.stdout)
-    assert {"process", "kind", "children"} <= set(tree)
-    assert len(tree["children"]) >= 1
+    tree = one_json(proc.stdout)
+
+    def cs(name: str, pos: str, force: str, product: str) -> tuple[Any, ...]:
+        prims = ((pos, "primitive", ()), (force, "primitive", ()))
+        if product == "pf":
+            return (name, "control_skill", ((f"{pos}*{force}", "product", prims),))
+        return (name, "control_skill", ((f"{force}*{pos}", "product", prims[::-1]),))
+
+    assert _shape(tree) == ("touch(d2)", "skill", (("approach_to(d2)>>touch_to(d2)", "concatenation", (
+        cs("approach_to(d2)", "position_to_s(d2)", "force_check(d2)", "pf"),
+        cs("touch_to(d2)", "position_check(d2)", "force_to_s(d2)", "pf"),
+    )),))
+    assert Path(tree["file"]).resolve() == SKILL_BASE.resolve()
+    assert tree["line"] == _rule_line("touch(D) :=>")
+    assert [c["line"] for c in tree["children"][0]["children"]] == [
+        _rule_line("approach_to(D) :=>"), _rule_line("touch_to(D) :=>")]
 
 
 def test_user_rule_with_its_file_and_line(tmp_path: Path) -> None:

@@ -12,7 +12,7 @@ from collections.abc import Iterator
 
 import pytest
 
-from crs_py.errors import ParameterError, PrologError
+from crs_py.errors import CrsError, ParameterError, PrologError
 from crs_py.exec_handle import ExecHandle, TickInfo, apply_reply, input_code
 from crs_py.session import Session
 
@@ -137,7 +137,7 @@ def test_bad_inputs_name_the_parameter(session: Session, dirs: list[str], f: lis
 
 
 def test_apply_reply_rejects_unknown_sections() -> None:
-    with pytest.raises(Exception, match="unknown section"):
+    with pytest.raises(CrsError, match="unknown section 'z'"):
         apply_reply(None, "1\x1frunning\x1f\x1ez\x1f1")
-    with pytest.raises(Exception, match="without its command"):
+    with pytest.raises(CrsError, match="output for 'd2' without its command"):
         apply_reply(None, "1\x1frunning\x1f\x1eo\x1fd2\x1fup")

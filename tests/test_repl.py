@@ -150,7 +150,11 @@ def _session(term: Terminal, user_file: Path) -> None:
     # The built-in task returns a result term, success or not.
     out = term.query("run(peg_in_hole, R, [seed(1)]), is_dict(R, result).")
     assert "R = result{" in out and "task:peg_in_hole" in out
-    assert re.search(r"success:(true|false)", out)
+    # At the defaults (the fixture set back upright) the task inserts the shaft,
+    # as `crs run peg_in_hole --seed 1` does.
+    assert "success:true" in out and "reason:inserted" in out
+    depth = re.search(r"insertion_depth_mm:([0-9.]+)", out)
+    assert depth and abs(float(depth.group(1)) - 15.0) < 0.6
 
     assert term.eof() == 0
     assert "Traceback" not in term.output

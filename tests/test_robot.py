@@ -112,7 +112,11 @@ def test_one_spike_does_not_stop_a_climb_does() -> None:
     with pytest.raises(SafetyStop):  # latched
         robot.command({}, _reading())
     robot.clear_stop()
-    robot.command({}, _reading())
+    assert robot.stopped == ""
+    st = robot.command({}, _reading())  # released: commands are taken again
+    assert np.allclose(st.v_T, 0.0)  # nothing commanded, no force: at rest
+    st = robot.command({"d2": {"mode": "position", "output": "down", "speed": 0.01}}, _reading())
+    assert st.v_T[2] == pytest.approx(-0.01) and np.allclose(st.v_T[:2], 0.0)
 
 
 def test_contact_caps_the_speed_into_the_obstacle() -> None:

@@ -70,8 +70,12 @@ def test_time_limit_and_sensor_dropouts_end_runs_with_a_reason() -> None:
     r = run_scripted(Scenario(seed=1), trace=False, time_limit_s=0.3)
     assert not r.success and r.reason == "timeout"
     assert r.sim_time_s == pytest.approx(0.3, abs=0.01)
-    r = run_scripted(Scenario(seed=1, dropout_rate=0.97), trace=False)
-    assert not r.success and r.reason in {"sensor_fault", "timeout"}
+    # Every reading drops out: the Sensor raises SensorFault at its 25th
+    # consecutive dropout (max_dropout_ticks), after 24 control ticks.
+    sc = Scenario(seed=1, dropout_rate=1.0)
+    r = run_scripted(sc, trace=False)
+    assert not r.success and r.reason == "sensor_fault"
+    assert r.sim_time_s == pytest.approx(24 / sc.control_hz, abs=1e-9)
 
 
 def test_missing_the_hole_is_reported_from_ground_truth() -> None:

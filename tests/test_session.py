@@ -186,7 +186,17 @@ def test_real_library_loads_and_answers() -> None:
         with pytest.raises(UnknownSkillError):
             s.fsa("no_such_skill(d1)")
         tree = s.reduce("peg_in_hole")
-        assert tree["children"]
+        # The task's three skills, in order, each at its rule's line in skill_base.pl.
+        base = library_dir() / "skill_base.pl"
+        lines = base.read_text(encoding="utf-8").splitlines()
+        at = {ln.split(" :=>")[0]: i for i, ln in enumerate(lines, 1) if " :=>" in ln}
+        assert (tree["process"], tree["line"]) == ("peg_in_hole", at["peg_in_hole"])
+        [seq] = tree["children"]
+        assert (seq["process"], seq["kind"]) == ("touch(d2)>>fit(d1,d2)>>insert(d2)", "concatenation")
+        assert [(c["process"], c["kind"], c["line"]) for c in seq["children"]] == [
+            ("touch(d2)", "skill", at["touch(D)"]), ("fit(d1,d2)", "skill", at["fit(D1, D2)"]),
+            ("insert(d2)", "skill", at["insert(D)"])]
+        assert [g["process"] for g in seq["children"][2]["children"]] == ["push_to(d2)"]
 
 
 def test_real_library_with_user_rule(tmp_path: Path) -> None:
