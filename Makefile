@@ -1,12 +1,13 @@
 # Two entry points for a fresh Debian machine (as root):
 #   make demo   set everything up, then run the main job
 #   make test   set everything up, then run every test (Python + plunit)
+#   make mutate the mutation check (slow; see docs/testing.md)
 SHELL := /bin/bash
 PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup system venv demo test bench lint clean
+.PHONY: setup system venv demo test bench lint mutate clean
 
 setup: system venv
 
@@ -31,6 +32,10 @@ test: setup
 
 bench: setup
 	$(BIN)/crs bench
+
+# Not part of test: one pytest run per mutant, several minutes (docs/testing.md).
+mutate: setup
+	$(BIN)/python benchmarks/mutation.py
 
 lint: setup
 	$(BIN)/python -m mypy crs_py sim/crs_sim

@@ -13,6 +13,15 @@ near_to(D) :=> position_to_s(D) * force_check(D).
 control_skill(near_to(_), position, [[l,m],[m,s]], [[l,s]], [[l,l]]).
 overlap(D1, D2) :=> near_to(D1) * keep_to_leave(D2) >> touch_to(D1) * keep_to_leave(D2).
 skill_goal(overlap(D1, D2), [[D1-success(touch_to(D1)), D2-initial(keep_to_leave(D2))]]).
+% A control skill whose initial set lies inside approach_to's; one test
+% declares it a third adjustment skill (after approach_to and touch_to).
+lift_to(D) :=> position_to_s(D) * force_to_l(D).
+control_skill(lift_to(_), position, [[l,m]], [[l,s]], [[s,m]]).
+
+declare_lift_to :-
+    assertz(skill_lang:adjust_decl(lift_to(_), 'executor.plt', 0)).
+undeclare_lift_to :-
+    retractall(skill_lang:adjust_decl(lift_to(_), _, _)).
 
 %   run(+Task, +Variant, +Script, -Result, -Events): dry run, returning
 %   the result and every event (without tick numbers) in order.
@@ -98,6 +107,17 @@ test(fit_adjusts_and_resumes) :-
     assertion(memberchk(resume(approach_to(d1)*keep_to_leave(d2)), E)),
     assertion(memberchk(switch(approach_to(d1)*keep_to_leave(d2),
                                touch_to(d1)*keep_to_leave(d2), _), E)).
+
+test(first_declared_adjustment_skill_wins,
+     [setup(declare_lift_to), cleanup(undeclare_lift_to)]) :-
+    % d2 at [l,m] is in the initial of approach_to and of lift_to (declared
+    % after it): approach_to, the first that accepts, adjusts it.
+    adjustment_skills(Names),
+    assertion(Names == [approach_to/1, touch_to/1, lift_to/1]),
+    fit_adjust(S),
+    run(fit(d1, d2), new, S, _, E),
+    include([X]>>(X = adjust(_, _, _)), E, Adjusts),
+    assertion(Adjusts == [adjust(d2, approach_to(d2), [l,m])]).
 
 test(fit_adjust_holds_other_direction) :-
     fit_adjust(S),

@@ -236,6 +236,23 @@ def test_sensor_dropout_fails_cleanly() -> None:
     assert "Traceback" not in proc.stderr
 
 
+def test_a_dropout_tick_holds_every_direction(session: Session) -> None:
+    """On a tick without a force reading the executor is not stepped and the robot
+    holds in every direction (position mode too: it would move blind). A dropout
+    tick shows in the trace as a wrench repeated exactly (the Sensor repeats its
+    last reading; with noise no two real readings are equal)."""
+    scenario = Scenario(seed=5, dropout_rate=0.2)
+    result = run_task(session, "touch(d2)", scenario, trace=True)
+    assert result.success, result.reason
+    records = result.trace
+    dropped = [b for a, b in zip(records, records[1:]) if b.F_Tool_T == a.F_Tool_T]
+    assert len(dropped) > 0.1 * len(records)  # about a fifth of the ticks
+    for rec in dropped:
+        assert {c["output"] for c in rec.commands.values()} == {"hold"}, (rec.t_s, rec.commands)
+    moving = [r for r in records if r not in dropped and r.process == "approach_to(d2)"]
+    assert any(c["output"] == "down" for r in moving for c in r.commands.values())
+
+
 def test_task_time_out_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--time-limit", "0.5")
     assert proc.returncode == 1, proc.stderr
