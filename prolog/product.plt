@@ -19,6 +19,8 @@ test(approach_legacy_16) :-
 test(new_has_no_mixed_msl) :-
     approach(A),
     product_automaton(new, [A], States, _),
+    length(States, N),
+    assertion(N == 10),                 % the forall below has cases
     forall(member([[F,P]], States),
            assertion(( F == msl, P == msl ; F \== msl, P \== msl ))).
 

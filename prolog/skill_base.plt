@@ -7,6 +7,7 @@ known(S) :- member(F, [m,s,l]), member(P, [m,s,l]), S = [F,P].
 
 test(sets_disjoint, [forall(member(CS, [approach_to(d1), touch_to(d1), keep_to_leave(d1), push_to(d1)]))]) :-
     control_skill_def(CS, _, I, S, F, _),
+    assertion((I \== [], S \== [], F \== [])),  % the foralls below have cases
     forall(member(X, I), assertion(\+ memberchk(X, S))),
     forall(member(X, I), assertion(\+ memberchk(X, F))),
     forall(member(X, S), assertion(\+ memberchk(X, F))).
