@@ -1,5 +1,5 @@
 :- use_module(crs).
-:- use_module(safe_load).
+:- use_module(safe_load, except([safe_consult/1])).  % the REPL exports one too (repl.plt loads both)
 :- use_module(library(plunit)).
 :- use_module(library(lists)).
 :- use_module(library(readutil)).

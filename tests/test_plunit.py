@@ -4,9 +4,10 @@ One pytest case per ``.plt`` file (found by glob, so test files other
 engineers add under ``prolog/`` are picked up). A case fails when swipl
 exits non-zero or plunit reports a failed test, and shows swipl's output.
 
-Strict (tests/plunit_strict.pl): a test that succeeds leaving a choicepoint
-fails unless it is declared ``nondet``, and a ``forall(Generator)`` test
-whose generator yields no case fails. ``test_strict_runner_*`` show both on
+Strict (tests/plunit_strict.pl): a file that prints an error or warning
+while loading fails, a test that succeeds leaving a choicepoint fails unless
+it is declared ``nondet``, and a ``forall(Generator)`` test whose generator
+yields no case fails. ``test_strict_runner_*`` show both on
 a small ``.plt`` of their own.
 """
 
@@ -61,6 +62,7 @@ def test_plunit_file(plt: Path) -> None:
 STRICT_CASES = {
     "choicepoint": ("test(t) :- member(_, [a, b]).", "succeeded with a choicepoint"),
     "empty_forall": ("test(t, [forall(member(_, []))]) :- true.", "ran no case"),
+    "load_error": ("test(t) :- true.\nbroken :- .", "while loading"),
 }
 
 
@@ -74,9 +76,10 @@ def test_strict_runner_fails_a_weak_test(tmp_path: Path, case: str) -> None:
     plt.write_text(f":- begin_tests(m).\n{body}\n:- end_tests(m).\n", encoding="utf-8")
     proc = run_plunit(tmp_path / "m.pl", cwd=tmp_path)
     assert proc.returncode == 1 and message in proc.stderr, proc.stdout + proc.stderr
-    assert "line 2" in proc.stderr or "m.plt:2" in proc.stderr
+    assert "line 2" in proc.stderr or "m.plt:2" in proc.stderr or "m.plt:3" in proc.stderr
     # The same test, made honest, passes.
-    fixed = body.replace("test(t)", "test(t, [nondet])").replace("member(_, [])", "member(_, [x])")
+    fixed = (body.replace("test(t)", "test(t, [nondet])").replace("member(_, [])", "member(_, [x])")
+             .replace("\nbroken :- .", ""))
     plt.write_text(f":- begin_tests(m).\n{fixed}\n:- end_tests(m).\n", encoding="utf-8")
     proc = run_plunit(tmp_path / "m.pl", cwd=tmp_path)
     assert not _failed(proc), proc.stdout + proc.stderr
