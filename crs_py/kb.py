@@ -24,6 +24,7 @@ KB_SCENARIO_KEYS: tuple[str, ...] = (
     "hole_depth_mm",
     "pos_error_mm",
     "friction",
+    "approach_side",
 )
 
 

@@ -6,16 +6,22 @@ and a speed, and turns them into one Cartesian tool motion per control tick;
 the robot library (one class per robot or simulator, see :class:`RobotLibrary`)
 turns that into joint commands by inverse kinematics.
 
-Semantics (the contract with the automata; ``up`` raises the measured quantity):
+Semantics (the contract with the automata, docs/skill-language.md section 2;
+``up`` raises the measured quantity, ``down`` lowers it, ``hold`` keeps what
+the automaton reached):
 
 * position mode: ``up`` moves along +D at ``speed``, ``down`` along -D, ``hold`` stays.
 * force mode (admittance through small position steps, as on a
   position-controlled industrial arm with a wrist sensor): the force along D is
   the contact reaction on the tool along +D, so ``up`` moves along -D (toward
   the obstacle) and ``down`` along +D, at a rate ``admittance * |mid - F|``
-  clipped to ``[min_speed, speed]`` that falls as the force nears the middle
-  ``mid`` of its range (``up`` stops once the force is above the range,
-  ``down`` once below it); ``hold`` servoes the force to ``mid`` (both ways).
+  clipped to ``[min_speed, speed]`` (``mid`` the middle of the range). ``up``
+  goes on until the force is ``beyond_range_n`` *above* the range (so a
+  ``_to_m`` primitive sees ``more`` on consecutive readings), ``down`` until it
+  is ``beyond_range_n`` below it (or the contact is lost). ``hold`` keeps the
+  force on the side of the range where it is: inside, servo to ``mid``; above,
+  servo to ``hi + beyond_range_n``; below, servo to ``lo - beyond_range_n``
+  when that is a contact force, else stay still.
 * a direction nobody commands is compliant to zero force (a small
   admittance), and the tool orientation is held at its nominal orientation in T.
 
@@ -211,6 +217,9 @@ class Robot:
         compliance_deadband_n: Forces below this do not move an uncommanded
             direction (sensor noise and static friction would make it creep).
         min_speed_m_s: Smallest force-mode ``up``/``down`` speed, m/s.
+        beyond_range_n: How far past the range's bound force-mode ``up`` and
+            ``down`` take the force (and ``hold`` keeps it), N; the target is
+            kept at least this far under the safety stop.
         contact_speed_m_s: Largest speed into an obstacle once in contact, m/s.
         max_speed_m_s: Largest commanded speed of any direction, m/s (an
             impact from free space at this speed stays under the force limit).
@@ -229,6 +238,7 @@ class Robot:
         compliance_m_s_n: float = 1.0e-3,
         compliance_deadband_n: float = 1.0,
         min_speed_m_s: float = 0.5e-3,
+        beyond_range_n: float = 1.0,
         contact_speed_m_s: float = 2.5e-3,
         max_speed_m_s: float = 0.02,
         contact_force_n: float = 1.0,
@@ -246,6 +256,9 @@ class Robot:
         self.compliance = float(compliance_m_s_n)
         self.deadband = float(compliance_deadband_n)
         self.min_speed = float(min_speed_m_s)
+        if not beyond_range_n >= 0.0:
+            raise ParameterError("beyond_range_n", f"must be >= 0, got {beyond_range_n}")
+        self.beyond = float(beyond_range_n)
         self.contact_force_n = float(contact_force_n)
         self.max_speed = float(max_speed_m_s)
         self.workspace_T = np.array(workspace_T, dtype=float)
@@ -298,20 +311,30 @@ class Robot:
             return {"up": cmd.speed, "down": -cmd.speed, "hold": 0.0}[cmd.output]
         if cmd.range is None:
             raise ParameterError("range", "a force command needs range=(lo, hi) in N")
-        mid = 0.5 * (cmd.range[0] + cmd.range[1])
-        err = mid - force_n  # > 0: force too small, move along -D
+        lo, hi = cmd.range
+        mid = 0.5 * (lo + hi)
         fastest = max(cmd.speed, 0.0)
         slowest = min(self.min_speed, fastest)
-        lo, hi = cmd.range
+        # Past the bound by ``beyond``, but never up to the safety stop.
+        above = min(hi + self.beyond, self.stop_force_n - self.beyond)
+        below = lo - self.beyond
         if cmd.output == "up":
-            if force_n >= hi:
-                return 0.0  # already above the range: never raise further
-            return -float(np.clip(self.admittance * err, slowest, fastest))
+            if force_n >= above:
+                return 0.0  # far enough above the range: never raise further
+            return -float(np.clip(self.admittance * (mid - force_n), slowest, fastest))
         if cmd.output == "down":
-            if force_n <= lo:
+            if force_n <= below:
                 return 0.0
-            return float(np.clip(-self.admittance * err, slowest, fastest))
-        return -float(np.clip(self.admittance * err, -fastest, fastest))
+            return float(np.clip(self.admittance * (force_n - mid), slowest, fastest))
+        if force_n > hi:
+            target = max(above, hi)
+        elif force_n < lo:
+            if below <= 0.0:
+                return 0.0  # below the range with (almost) no contact: stay
+            target = below
+        else:
+            target = mid
+        return -float(np.clip(self.admittance * (target - force_n), -fastest, fastest))
 
     def command(
         self,

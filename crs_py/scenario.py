@@ -4,7 +4,10 @@ Every parameter has a default here and nowhere else. Units are in the names
 where they are not SI (``_mm``, ``_deg``); forces are in newtons, rates in hertz.
 Frames: ``pos_error_mm`` is given along the task frame T (x = d1, the direction
 from the hole toward the approach landmark; z = d2, the hole axis, out of the
-hole), ``fixture_rpy_deg`` is the fixture's roll, pitch, yaw in the world W.
+hole), ``fixture_rpy_deg`` is the fixture's roll, pitch, yaw in the world W,
+``approach_side`` the side of the hole, in T, that the shaft comes from
+(``+x``, ``-x``, ``+y`` or ``-y``; the sliding direction is d1 for an x side,
+d3 for a y side).
 
 Parsing from ``--set key=value`` and from scenario files, and validation with
 errors that name the key, live here too (see :func:`Scenario.from_overrides`
@@ -33,7 +36,8 @@ class ParamSpec:
     """What one scenario parameter is: its kind, unit, valid range and meaning.
 
     Attributes:
-        kind: ``"float"``, ``"int"`` or ``"vec3"`` (three floats).
+        kind: ``"float"``, ``"int"``, ``"vec3"`` (three floats) or
+            ``"side"`` (one of :data:`APPROACH_SIDES`).
         unit: Unit of the value as written (``"mm"``, ``"N"``, ``"Hz"``, ``"1"``...).
         valid: Human-readable valid range, as the error messages and docs say it.
         check: Predicate on one (float) component; False means out of range.
@@ -45,6 +49,10 @@ class ParamSpec:
     valid: str
     check: Callable[[float], bool]
     help: str
+
+
+#: The values of ``approach_side``: a side of the hole along T's x or y axis.
+APPROACH_SIDES: tuple[str, ...] = ("+x", "-x", "+y", "-y")
 
 
 def _positive(v: float) -> bool:
@@ -95,6 +103,9 @@ PARAMETERS: dict[str, ParamSpec] = {
     "fixture_rpy_deg": ParamSpec(
         "vec3", "deg", "each finite", _any_finite,
         "fixture orientation in W (roll, pitch, yaw)"),
+    "approach_side": ParamSpec(
+        "side", "1", "one of +x, -x, +y, -y", _any_finite,
+        "side of the hole (in T) the shaft approaches from"),
     "friction": ParamSpec(
         "float", "1", ">= 0", _non_negative,
         "lateral friction coefficient of the contacts"),
@@ -180,11 +191,26 @@ def _as_vec3(key: str, value: Any) -> tuple[float, float, float]:
     return (x, y, z)
 
 
+def _as_side(key: str, value: Any) -> str:
+    """An approach side (``+x``, ``-x``, ``+y``, ``-y``; ``x`` alone means ``+x``)."""
+    if not isinstance(value, str):
+        raise ParameterError(
+            key, f"expected one of {', '.join(APPROACH_SIDES)}, got {type(value).__name__} {value!r}")
+    text = value.strip().lower()
+    if text in ("x", "y"):
+        text = "+" + text
+    if text not in APPROACH_SIDES:
+        raise ParameterError(key, f"expected one of {', '.join(APPROACH_SIDES)}, got {value!r}")
+    return text
+
+
 def _coerce(key: str, value: Any) -> Any:
     """The value converted to the parameter's kind, or ParameterError."""
     spec = PARAMETERS.get(key)
     if spec is None:
         raise _unknown_key_error(key)
+    if spec.kind == "side":
+        return _as_side(key, value)
     if spec.kind == "float":
         return _as_float(key, value)
     if spec.kind == "int":
@@ -210,6 +236,7 @@ class Scenario:
         dropout_rate: Probability per tick that the F/T sensor gives no reading.
         pose_noise_mm: Standard deviation of the tool-pose reading noise.
         fixture_rpy_deg: Fixture orientation in W (roll, pitch, yaw).
+        approach_side: Side of the hole, in T, the shaft approaches from.
         friction: Lateral friction coefficient of the contacts.
         force_limit_n: Hard force limit; the robot stops above it.
         control_hz: Control rate.
@@ -227,6 +254,7 @@ class Scenario:
     dropout_rate: float = 0.0
     pose_noise_mm: float = 0.01
     fixture_rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    approach_side: str = "+x"
     friction: float = 0.3
     force_limit_n: float = 40.0
     control_hz: float = 250.0
@@ -248,6 +276,8 @@ class Scenario:
         """
         for key, spec in PARAMETERS.items():
             value = getattr(self, key)
+            if spec.kind == "side":
+                continue  # checked when coerced
             components = value if spec.kind == "vec3" else (value,)
             for component in components:
                 if not spec.check(component):
@@ -388,6 +418,8 @@ class Scenario:
         for key, value in self.to_dict().items():
             if isinstance(value, list):
                 text = "[" + ", ".join(repr(float(v)) for v in value) + "]"
+            elif isinstance(value, str):
+                text = json.dumps(value)
             else:
                 text = repr(value)
             lines.append(f"{key} = {text}")

@@ -1177,12 +1177,17 @@ crs_kb_json(Json) :-
             ( member(Lv, [contact, pressing, butting, seating]), force_range(Lv, Lo, Hi) ),
             FP),
     dict_pairs(Forces, _, FP),
+    approach_side(Side, Sliding, _),
+    findall(D-Axis, direction_axis(D, Axis), AxisPairs),
+    dict_pairs(Axes, _, AxisPairs),
     refine(affix(shaft, hole), Skills),
     maplist(term_text, Skills, SkillTexts),
     json_text(_{ params: Params, parts: Parts, functional_elements: Elems,
                  landmarks: Landmarks, force_levels_n: Forces,
                  refinement: _{ 'affix(shaft,hole)': SkillTexts },
-                 frame: "T: origin hole centre on the top surface of part_a; z (d2) hole axis out of the hole; x (d1) toward the approach landmark; y (d3) = z cross x" },
+                 approach_side: Side, sliding_direction: Sliding,
+                 direction_axes_T: Axes,
+                 frame: "T: origin hole centre on the top surface of part_a; z (d2) hole axis out of the hole; x (d1) and y (d3) along the block's edges; directions measured along direction_axes_T" },
               Json).
 
 %!  attrs_dict(+Attrs, -Dict) is det.

@@ -7,6 +7,8 @@
             functional_element/4,
             landmark/3,
             landmark_range/4,
+            approach_side/3,
+            direction_axis/2,
             force_range/3,
             refine/2,
             skill_ranges/2,
@@ -23,9 +25,18 @@ skill_ranges/2.
 
 Frames: the task frame T is attached to the hole of part a: origin at the
 hole centre on the top surface of part a (the `work` plane), z (d2) the
-hole axis pointing out of the hole, x (d1) along the surface from the
-hole toward the `approach` landmark, y (d3) completing a right-handed
-frame. Positions are of the shaft-bottom centre in T.
+hole axis pointing out of the hole, x (d1) and y (d3) along the edges of
+the block (right-handed). Positions are of the shaft-bottom centre in T.
+
+The approach side (parameter `approach_side`: '+x', the default, '-x',
+'+y' or '-y') says from which side of the hole, in T, the shaft comes:
+the `approach` and `work` landmarks lie on that side, the sliding
+direction (approach_side/3) is d1 for an x side and d3 for a y side, and
+the ranges along it are measured with the sense of the side
+(direction_axis/2): for a negative side both lateral directions point
+along -x and -y of T (T turned half a turn about z), so the force along
+the sliding direction is always the push-back of the hole wall and every
+range reads as for the positive side.
 
 Scenario overrides (kb_set_param/2) change a parameter and thereby every
 dimension and range computed from it; kb_reset/0 restores the defaults.
@@ -65,6 +76,7 @@ param_default(butting_force_n,     [1.0, 4.0],         interval).
 param_default(seating_force_n,     [4.0, 10.0],        interval).
 param_default(friction,            0.3,                nonneg).
 param_default(butting_margin_n,    1.0,                nonneg).
+param_default(approach_side,       '+x',               side).
 
 %!  kb_param_names(-Keys) is det.
 %
@@ -142,6 +154,13 @@ param_ok(triple, L, Fs) :-
 param_ok(interval, [Lo, Hi], [FLo, FHi]) :-
     number(Lo), number(Hi), Lo >= 0, Lo =< Hi,
     FLo is float(Lo), FHi is float(Hi).
+param_ok(side, V, Side) :-
+    (   string(V)
+    ->  atom_string(Side, V)
+    ;   atom(V),
+        Side = V
+    ),
+    side_axis(Side, _, _).
 
 %!  type_desc(?Type, ?Description) is nondet.
 %
@@ -151,6 +170,17 @@ type_desc(positive, 'a number > 0').
 type_desc(nonneg, 'a number >= 0').
 type_desc(triple, 'a list of three numbers >= 0').
 type_desc(interval, 'a list [Lo, Hi] with 0 =< Lo =< Hi').
+type_desc(side, 'one of +x, -x, +y, -y').
+
+%!  side_axis(?Side, ?SlidingDir, ?Sense) is nondet.
+%
+%   An approach side of T, the direction the shaft slides along from
+%   it, and the sense (1 or -1) of that side along its axis.
+
+side_axis('+x', d1, 1).
+side_axis('-x', d1, -1).
+side_axis('+y', d3, 1).
+side_axis('-y', d3, -1).
 
                  /*******************************
                  *       PARTS AND ELEMENTS     *
@@ -214,48 +244,109 @@ hole_side_mm(Side) :-
 %
 %   Robot-specific landmarks: a nominal point in T (mm) and what it is.
 %
-%     - `approach`: above part a beside the hole on the +x side, so that
-%       the shaft lands fully on the surface whatever the placement error.
+%     - `approach`: above part a beside the hole on the approach side
+%       (approach_side/3), so that the shaft lands fully on the surface
+%       whatever the placement error.
 %     - `work`: the top surface of part a under the approach point.
-%     - `hole_edge`: the mouth of the hole (chamfer) reached along -x.
+%     - `hole_edge`: the mouth of the hole (chamfer), reached along the
+%       sliding direction.
 %     - `hole_bottom`: the bottom of the hole.
 
-landmark(approach, [X, 0.0, Z], 'start point above part a beside the hole') :-
-    approach_x_mm(X),
-    kb_param(approach_height_mm, Z).
-landmark(work, [X, 0.0, 0.0], 'top surface of part a beside the hole') :-
-    approach_x_mm(X).
-landmark(hole_edge, [0.0, 0.0, 0.0], 'mouth of the hole, reached along -x').
+landmark(approach, Point, 'start point above part a beside the hole') :-
+    kb_param(approach_height_mm, Z),
+    side_point(Z, Point).
+landmark(work, Point, 'top surface of part a beside the hole') :-
+    side_point(0.0, Point).
+landmark(hole_edge, [0.0, 0.0, 0.0], 'mouth of the hole, reached along the sliding direction').
 landmark(hole_bottom, [0.0, 0.0, Z], 'bottom of the hole') :-
     kb_param(hole_depth_mm, D),
     Z is -D.
 
+%!  side_point(+Z, -Point) is det.
+%
+%   The point in T (mm) at height Z beside the hole on the approach
+%   side, approach_x_mm/1 from the hole axis.
+
+side_point(Z, Point) :-
+    approach_side(Side, _, _),
+    approach_x_mm(D),
+    side_axis(Side, _, Sense),
+    V is Sense * D,
+    (   sub_atom(Side, 1, 1, 0, x)
+    ->  Point = [V, 0.0, Z]
+    ;   Point = [0.0, V, Z]
+    ).
+
+%!  approach_side(-Side, -SlidingDir, -CrossDir) is det.
+%
+%   The scenario's approach side ('+x', '-x', '+y', '-y'), the direction
+%   the shaft slides along toward the hole (d1 for an x side, d3 for a y
+%   side) and the other lateral direction.
+
+approach_side(Side, Sliding, Cross) :-
+    kb_param(approach_side, Side),
+    side_axis(Side, Sliding, _),
+    (   Sliding == d1
+    ->  Cross = d3
+    ;   Cross = d1
+    ).
+
+%!  direction_axis(?Dir, ?Axis) is nondet.
+%
+%   The unit vector in T along which positions and forces of direction
+%   Dir are measured: d2 is z; d1 and d3 are x and y, both reversed for
+%   a negative approach side (T turned half a turn about z), so that the
+%   sliding direction points from the hole toward the approach side.
+
+direction_axis(Dir, Axis) :-
+    approach_side(Side, _, _),
+    side_axis(Side, _, Sense),
+    S is float(Sense),
+    member(Dir-Axis, [d1-[S, 0.0, 0.0], d2-[0.0, 0.0, 1.0], d3-[0.0, S, 0.0]]).
+
+%!  sliding_tolerance_mm(-Along, -Across) is det.
+%
+%   Placement tolerance of part a (mm) along the sliding direction and
+%   along the other lateral direction.
+
+sliding_tolerance_mm(Along, Across) :-
+    kb_param(pos_error_mm, [Tx, Ty, _]),
+    approach_side(_, Sliding, _),
+    (   Sliding == d1
+    ->  Along = Tx, Across = Ty
+    ;   Along = Ty, Across = Tx
+    ).
+
 %!  approach_x_mm(-X) is det.
 %
-%   x of the approach point: the shaft's -x edge clears the outer edge of
-%   the chamfer by the placement tolerance plus a margin.
+%   Distance of the approach point from the hole axis along the sliding
+%   direction: the shaft's near edge clears the outer edge of the chamfer
+%   by the placement tolerance along that direction plus a margin.
 
 approach_x_mm(X) :-
     hole_side_mm(Side),
     kb_param(chamfer_mm, Ch),
     kb_param(peg_diameter_mm, P),
-    kb_param(pos_error_mm, [Tx, _, _]),
+    sliding_tolerance_mm(T, _),
     kb_param(approach_margin_mm, M),
-    X is Side/2 + Ch + P/2 + Tx + M.
+    X is Side/2 + Ch + P/2 + T + M.
 
 %!  landmark_range(+Landmark, +Dir, -Lo, -Hi) is det.
 %
-%   The position range [Lo, Hi] in metres along Dir of T in which the
-%   shaft-bottom centre is `suit` for Landmark.
+%   The position range [Lo, Hi] in metres along Dir (measured along
+%   direction_axis/2) in which the shaft-bottom centre is `suit` for
+%   Landmark. S is the sliding direction, C the other lateral one
+%   (approach_side/3); tol_S, tol_C part a's placement tolerance along
+%   them.
 %
 %     - work, d2: [-(chamfer/2 + tol_z), work_above + tol_z]: on or just
 %       above the surface; below it the shaft has entered the chamfer.
-%     - hole_edge, d1: [-(tol_x + clearance/2), chamfer + tol_x]: over the
+%     - hole_edge, S: [-(tol_S + clearance/2), chamfer + tol_S]: over the
 %       mouth of the hole wherever part a lies within its tolerance.
 %     - hole_bottom, d2: [-(depth + band), -(depth - band)].
-%     - approach, d2: approach height +- 1 mm; approach, d1: approach x
-%       +- 1 mm.
-%     - any landmark, d3: [-(tol_y + clearance/2), tol_y + clearance/2].
+%     - approach, d2: approach height +- 1 mm; approach, S: its distance
+%       from the hole +- 1 mm.
+%     - any landmark, C: [-(tol_C + clearance/2), tol_C + clearance/2].
 %
 %   @error existence_error(landmark_range, Landmark-Dir)
 
@@ -270,9 +361,8 @@ landmark_range(Landmark, Dir, Lo, Hi) :-
 
 %!  range_mm(+Landmark, +Dir, -Lo, -Hi) is semidet.
 %
-%   The position range [Lo, Hi] in millimetres along Dir of T for
-%   Landmark, as listed for landmark_range/4. Fails for a pair that has
-%   no range.
+%   The position range [Lo, Hi] in millimetres along Dir for Landmark,
+%   as listed for landmark_range/4. Fails for a pair that has no range.
 
 range_mm(work, d2, Lo, Hi) :-
     kb_param(chamfer_mm, Ch),
@@ -280,12 +370,13 @@ range_mm(work, d2, Lo, Hi) :-
     kb_param(work_above_mm, A),
     Lo is -(Ch/2 + Tz),
     Hi is A + Tz.
-range_mm(hole_edge, d1, Lo, Hi) :-
-    kb_param(pos_error_mm, [Tx, _, _]),
+range_mm(hole_edge, Dir, Lo, Hi) :-
+    approach_side(_, Dir, _),
+    sliding_tolerance_mm(T, _),
     kb_param(clearance_mm, C),
     kb_param(chamfer_mm, Ch),
-    Lo is -(Tx + C/2),
-    Hi is Ch + Tx.
+    Lo is -(T + C/2),
+    Hi is Ch + T.
 range_mm(hole_bottom, d2, Lo, Hi) :-
     kb_param(hole_depth_mm, D),
     kb_param(bottom_band_mm, B),
@@ -295,15 +386,17 @@ range_mm(approach, d2, Lo, Hi) :-
     kb_param(approach_height_mm, Z),
     Lo is Z - 1.0,
     Hi is Z + 1.0.
-range_mm(approach, d1, Lo, Hi) :-
+range_mm(approach, Dir, Lo, Hi) :-
+    approach_side(_, Dir, _),
     approach_x_mm(X),
     Lo is X - 1.0,
     Hi is X + 1.0.
-range_mm(Landmark, d3, Lo, Hi) :-
+range_mm(Landmark, Dir, Lo, Hi) :-
+    approach_side(_, _, Dir),
     landmark(Landmark, _, _),
-    kb_param(pos_error_mm, [_, Ty, _]),
+    sliding_tolerance_mm(_, T),
     kb_param(clearance_mm, C),
-    Hi is Ty + C/2,
+    Hi is T + C/2,
     Lo is -Hi.
 
 %!  force_range(+Level, -Lo, -Hi) is det.
@@ -352,11 +445,14 @@ refine(Step, _) :-
 
 %!  default_target(?Dir, ?Landmark, ?Level) is nondet.
 %
-%   Target of a direction for which a skill declares none.
+%   Target of a direction for which a skill declares none: the sliding
+%   direction (approach_side/3) butts at the hole edge, d2 touches the
+%   work surface, the other lateral direction keeps over the hole.
 
-default_target(d1, hole_edge, butting).
-default_target(d2, work, contact).
-default_target(d3, hole_edge, contact).
+default_target(Dir, Landmark, Level) :-
+    approach_side(_, Sliding, Cross),
+    memberchk(Dir-Landmark-Level,
+           [Sliding-hole_edge-butting, d2-work-contact, Cross-hole_edge-contact]).
 
 %!  dir_range(+Skill, +Dir, -Target, -Range) is det.
 %

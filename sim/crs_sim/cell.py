@@ -32,7 +32,8 @@ class Cell:
     Attributes:
         world: The simulated world (ground truth).
         library: The robot library (PyBullet backend).
-        frames: Coordinate transformation state (nominal task frame).
+        frames: Coordinate transformation state (the nominal task frame,
+            turned to the directions' senses: ``World.X_WK``).
         sensor: The Sensor process.
         robot: The Robot process.
     """
@@ -47,7 +48,8 @@ class Cell:
         self.world = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T, kb=kb)
         try:
             self.library = PyBulletRobot(self.world)
-            self.frames = TaskFrames(self.world.X_WB.copy(), self.world.X_WT.copy())
+            # The Sensor and the Robot work in K: T with the directions' senses.
+            self.frames = TaskFrames(self.world.X_WB.copy(), self.world.X_WK.copy())
             self.sensor = Sensor(self.library, self.frames)
             self.robot = Robot(self.library, self.frames, force_limit_n=scenario.force_limit_n)
         except BaseException:

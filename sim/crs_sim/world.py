@@ -62,6 +62,24 @@ SHAFT_LINK = 7
 ARM_URDF = "xarm/xarm6_robot.urdf"
 
 
+def working_frame_T(kb: Mapping[str, Any]) -> Mat:
+    """The working frame K in T, ``X_TK``, from the knowledge base's direction axes.
+
+    K's x, y, z are the axes of d1, d3, d2 (``direction_axes_T``); without
+    them (an older knowledge base) K is T.
+
+    Raises:
+        SimError: The axes are not a right-handed orthonormal frame.
+    """
+    axes = kb.get("direction_axes_T")
+    if not axes:
+        return np.eye(4)
+    R = np.column_stack([np.asarray(axes[d], dtype=float) for d in ("d1", "d3", "d2")])
+    if not (np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0.0):
+        raise SimError(f"direction axes {axes} are not a right-handed frame")
+    return make_pose((0.0, 0.0, 0.0), R)
+
+
 def arm_with_shaft_urdf(spec: PartSpecs) -> str:
     """The xArm6 URDF text with the shaft added as a link fixed to the flange.
 
@@ -123,6 +141,10 @@ class World:
         X_WB: Arm base pose.
         X_WT: Nominal task frame (what the robot knows).
         X_WT_true: Real hole frame (part a's actual pose).
+        X_WK: The working frame K of the Sensor and the Robot: the nominal T
+            with its axes along the knowledge base's direction axes (T itself
+            for a positive approach side, T turned half a turn about z for a
+            negative one), so d1, d2, d3 are K's x, z, y.
         pos_error_T: The drawn pose error of part a along T, m.
     """
 
@@ -165,6 +187,7 @@ class World:
         hw = np.abs(np.asarray(scenario.pos_error_mm, dtype=float)) * 1e-3
         self.pos_error_T = self.rng.uniform(-hw, hw)
         self.X_WT_true = self.X_WT @ translation(self.pos_error_T)
+        self.X_WK = self.X_WT @ working_frame_T(kb)
 
         self.block = self._make_block()
         self.arm = self._load_arm(cid)
