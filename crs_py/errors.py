@@ -92,3 +92,17 @@ class SafetyStop(SimError):
 
 class SensorFault(SimError):
     """The force/torque sensor or pose reading gave no usable value."""
+
+
+class UnreachableTaskError(InputError):
+    """A landmark pose of the task is out of the arm's reach (checked before anything moves).
+
+    Attributes:
+        landmark: The landmark's name.
+        pose: The tool pose it needs, as text (position mm, orientation deg, in W).
+    """
+
+    def __init__(self, landmark: str, pose: str, detail: str) -> None:
+        self.landmark = landmark
+        self.pose = pose
+        super().__init__(f"landmark {landmark} is unreachable: tool at {pose}: {detail}")
