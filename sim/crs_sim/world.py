@@ -44,6 +44,7 @@ from crs_py.frames import (
 from crs_py.scenario import Scenario
 from crs_sim.display import display_available
 from crs_sim.parts import PartSpecs, approach_point_T, block_boxes, part_specs
+from crs_sim.placement import CLEARANCE_M, PathPose, Placement, choose_base, task_poses
 
 Mat = NDArray[np.float64]
 
@@ -125,6 +126,10 @@ class ContactSample:
 class World:
     """The PyBullet world of one run.
 
+    Raises:
+        UnreachableTaskError: A landmark pose of the task is out of the arm's
+            reach (before anything moves; bad input, exit 2).
+
     Args:
         scenario: The run's parameters; ``seed`` seeds the run's one generator.
         gui: Open a PyBullet GUI window instead of DIRECT.
@@ -138,7 +143,8 @@ class World:
         client: PyBullet client id.
         rng: The run's random generator (pose error first, then sensor noise).
         spec: The part dimensions.
-        X_WB: Arm base pose.
+        X_WB: Arm base pose, chosen for the fixture (:mod:`crs_sim.placement`).
+        placement: The chosen placement (bearing, distance, margin score).
         X_WT: Nominal task frame (what the robot knows).
         X_WT_true: Real hole frame (part a's actual pose).
         X_WK: The working frame K of the Sensor and the Robot: the nominal T
@@ -193,7 +199,13 @@ class World:
         self.arm = self._load_arm(cid)
         self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
         self.start_p_TTool_T = start_p_TTool_T or approach_point_T(kb)
-        self.q_start = self._initial_joints()
+        try:
+            self.placement = self._place_arm()
+        except BaseException:
+            self.close()
+            raise
+        self.X_WB = self.placement.X_WB
+        self.q_start = self._initial_joints(self.placement.q_start)
 
     # ----------------------------------------------------------------- building
     def _make_block(self) -> int:
@@ -259,16 +271,56 @@ class World:
         )
         return int(arm)
 
-    def _initial_joints(self) -> list[float]:
-        """Place the arm (with its shaft) at the start pose; start the joint motors there."""
+    def task_poses(self) -> list[PathPose]:
+        """The tool poses the task needs, in path order (see :mod:`crs_sim.placement`).
+
+        The start pose, then the knowledge base's landmarks (``approach``,
+        ``work``, ``hole_edge``, ``hole_bottom``), then the hole bottom at
+        the corners of part a's placement tolerance; the tool along T.
+        """
+        points: list[tuple[str, tuple[float, ...]]] = [("start", tuple(self.start_p_TTool_T))]
+        order = {"approach": 0, "work": 1, "hole_edge": 2, "hole_bottom": 3}
+        marks = sorted(self.kb.get("landmarks", []), key=lambda m: order.get(str(m.get("name")), 9))
+        for mark in marks:
+            points.append((str(mark["name"]), tuple(float(v) * 1e-3 for v in mark["point_mm"])))
+        tol = [float(v) * 1e-3 for v in self.scenario.pos_error_mm]
+        return task_poses(self.X_WT, points, tol[:2])
+
+    def _place_arm(self) -> Placement:
+        """Choose the arm base for this fixture and move the arm there (nothing is simulated yet).
+
+        Raises:
+            UnreachableTaskError: A landmark pose is out of reach from every
+                candidate base placement.
+        """
         from crs_sim.pybullet_robot import ArmKinematics
 
         kin = ArmKinematics()
         try:
-            X_WTool = self.X_WT @ translation(self.start_p_TTool_T)
-            q = kin.solve(inverse(self.X_WB) @ X_WTool @ inverse(self.X_FlangeTool), None)
+            placement = choose_base(kin, self.X_WT, self.task_poses(), self.X_FlangeTool, self._clearance)
         finally:
             kin.close()
+        pos, orn = pose_to_pq(placement.X_WB)
+        p.resetBasePositionAndOrientation(self.arm, pos, orn, physicsClientId=self.client)
+        return placement
+
+    def _clearance(self, X_WB: Mat, q: list[float]) -> float:
+        """Least distance (m) between part a and the arm's links but the shaft, with the base at
+        ``X_WB`` and joints ``q`` (a kinematic check before the run; up to CLEARANCE_M + 1 mm)."""
+        cid = self.client
+        pos, orn = pose_to_pq(X_WB)
+        p.resetBasePositionAndOrientation(self.arm, pos, orn, physicsClientId=cid)
+        for j, qj in zip(ARM_JOINTS, q):
+            p.resetJointState(self.arm, j, qj, 0.0, physicsClientId=cid)
+        reach = CLEARANCE_M + 1e-3
+        least = reach
+        for link in range(-1, SHAFT_LINK):
+            for cp in p.getClosestPoints(self.arm, self.block, reach, linkIndexA=link, physicsClientId=cid):
+                least = min(least, float(cp[8]))
+        return least
+
+    def _initial_joints(self, q: list[float]) -> list[float]:
+        """Place the arm (with its shaft) at the start pose ``q``; start the joint motors there."""
         cid = self.client
         for j, qj in zip(ARM_JOINTS, q):
             p.resetJointState(self.arm, j, qj, 0.0, physicsClientId=cid)
