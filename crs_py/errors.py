@@ -106,3 +106,9 @@ class UnreachableTaskError(InputError):
         self.landmark = landmark
         self.pose = pose
         super().__init__(f"landmark {landmark} is unreachable: tool at {pose}: {detail}")
+
+
+class SkillError(InputError):
+    """A process that cannot run as written: it reduces forever, a target it
+    needs does not exist in the knowledge base, or its head has unbound
+    variables. The message is one line naming the skill and its rule's file:line."""

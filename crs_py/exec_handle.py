@@ -25,8 +25,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-from crs_py.errors import CrsError, InputError, ParameterError, PrologError
-from crs_py.session import Session
+from crs_py.errors import CrsError, InputError, ParameterError, PrologError, SkillError
+from crs_py.session import Session, skill_error_message
 
 #: Section and field separators of the replies of ``crs_exec_step/3`` and
 #: ``crs_exec_view/2`` (ASCII record and unit separators; never in writeq text).
@@ -230,6 +230,9 @@ class ExecHandle:
         except PrologError as exc:
             # The task reduced but cannot start: a skill without a range in one
             # of its directions, a bad set... bad input, named with the task.
+            message = skill_error_message(exc.term)
+            if message is not None:
+                raise SkillError(message) from None
             raise InputError(f"task {task} cannot start: {exc}") from exc
         if out is None or not isinstance(out[0], int):
             raise CrsError(f"crs_exec_open failed for {task}")

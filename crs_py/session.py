@@ -41,11 +41,12 @@ from __future__ import annotations
 import importlib.resources
 import json
 import os
+import re
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
-from crs_py.errors import CrsError, ParameterError, PrologError
+from crs_py.errors import CrsError, ParameterError, PrologError, SkillError
 from crs_py.prolog_engine import PrologEngine, Text, Value
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult
@@ -57,6 +58,24 @@ LIBRARY_FILE = "crs.pl"
 """The file of ``crs_py.prolog`` that loads the whole skill language."""
 
 _INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error(")
+
+#: The context message of an ISO error term as written quoted: ``...,context(P,'Message'))``.
+_CONTEXT_MESSAGE = re.compile(r",context\(([^,]*),'((?:[^'\\]|\\.)*)'\)\)$")
+
+
+def skill_error_message(term: str) -> str | None:
+    """The one-line message of a skill-definition error term, or None for another term.
+
+    The skill language's bad-input errors (a rule set that reduces forever, a
+    target with no range, unbound variables) carry a message that starts with
+    ``skill`` or ``task`` and names the rule's file:line; this returns it
+    unquoted.
+    """
+    m = _CONTEXT_MESSAGE.search(term)
+    if m is None:
+        return None
+    text = re.sub(r"\\(.)", lambda g: {"n": " ", "t": " "}.get(g.group(1), g.group(1)), m.group(2))
+    return text if text.startswith(("skill ", "task ")) else None
 
 VARIANTS = ("new", "legacy")
 """The automaton variants: the paper's (``new``) and the earlier one [21]."""
@@ -377,7 +396,11 @@ class Session:
 
     @staticmethod
     def _as_input_error(exc: PrologError, key: str, value: str) -> CrsError:
-        """Bad-input Prolog errors (domain, type, syntax) become ParameterError."""
+        """Bad-input Prolog errors (domain, type, syntax) become ParameterError;
+        skill-definition errors (:func:`skill_error_message`) SkillError."""
+        message = skill_error_message(exc.term)
+        if message is not None:
+            return SkillError(message)
         if exc.term.startswith("error(syntax_error("):
             message = str(exc).removeprefix("Prolog error: ").splitlines()[0]
             return ParameterError(key, f"{value!r} is not a Prolog term: {message}")

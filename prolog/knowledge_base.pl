@@ -459,6 +459,10 @@ default_target(Dir, Landmark, Level) :-
 %   Range `range(PLo, PHi, FLo, FHi)` (m, N) used by Skill in Dir, and
 %   Target `Landmark-Level` it comes from (skill_target/4 declaration or
 %   the default of the direction).
+%
+%   @error existence_error(landmark_range, Landmark-Dir) when the target
+%          has no range along Dir (the message names the skill and its
+%          rule's file:line)
 
 dir_range(Skill, Dir, Landmark-Level, range(PLo, PHi, FLo, FHi)) :-
     check_direction(Dir),
@@ -466,8 +470,30 @@ dir_range(Skill, Dir, Landmark-Level, range(PLo, PHi, FLo, FHi)) :-
     ->  Landmark = Landmark0, Level = Level0
     ;   default_target(Dir, Landmark, Level)
     ),
-    landmark_range(Landmark, Dir, PLo, PHi),
+    (   range_mm(Landmark, Dir, _, _)
+    ->  landmark_range(Landmark, Dir, PLo, PHi)
+    ;   missing_target(Skill, Dir, Landmark, Level)
+    ),
     force_range(Level, FLo, FHi).
+
+%!  missing_target(+Skill, +Dir, +Landmark, +Level) is det.
+%
+%   Throw the error of a skill whose target Landmark has no position
+%   range along Dir, naming the skill, its rule's file:line and the
+%   directions that Landmark has ranges along.
+%
+%   @error existence_error(landmark_range, Landmark-Dir)
+
+missing_target(Skill, Dir, Landmark, Level) :-
+    rule_where_text(Skill, Where),
+    findall(D, ( member(D, [d1, d2, d3]), range_mm(Landmark, D, _, _) ), Ds),
+    atomic_list_concat(Ds, ', ', DsText),
+    approach_side(Side, _, _),
+    format(atom(Msg),
+           'skill ~q (~w): its target ~w/~w along ~w does not exist: landmark ~w has ranges along ~w only (approach side ~w)',
+           [Skill, Where, Landmark, Level, Dir, Landmark, DsText, Side]),
+    throw(error(existence_error(landmark_range, Landmark-Dir),
+                context(knowledge_base:dir_range/4, Msg))).
 
 %!  skill_ranges(+Skill, -Ranges) is det.
 %

@@ -6,6 +6,7 @@
             process_plan/2,
             process_kind/2,
             skill_rule/4,
+            rule_where_text/2,
             control_skill_def/6,
             control_skill_where/3,
             skill_goal_def/2,
@@ -469,11 +470,53 @@ reduce(P, Depth, Chain, Tree, Level) :-
         Tree = node(P, primitive, builtin, []),
         Level = 0
     ;   once(rule_decl(P, Body, File, Line))
-    ->  Depth1 is Depth + 1,
+    ->  check_bound_body(P, Body, File, Line),
+        Depth1 is Depth + 1,
         reduce_body(Body, Depth1, [P|Chain], BodyTree, BodyLevel),
         named_kind(P, Body, BodyLevel, Kind, Level),
         Tree = node(P, Kind, File:Line, [BodyTree])
     ;   existence_error(skill, P)
+    ).
+
+%!  check_bound_body(+P, +Body, +File, +Line) is det.
+%
+%   A ground process P must reduce to a ground Body: a rule whose body
+%   has a variable that its head does not bind (`bad :=> touch(D).`)
+%   gives no direction to run in.
+%
+%   @error instantiation_error, the message naming P and File:Line
+
+check_bound_body(P, Body, File, Line) :-
+    (   ground(P), \+ ground(Body)
+    ->  functor(P, N, A),
+        shown_term(Body, BodyText),
+        format(atom(Msg), 'skill ~q (rule ~w/~w at ~w:~w): its body ~w has unbound variables: every process needs its directions',
+               [P, N, A, File, Line, BodyText]),
+        throw(error(instantiation_error, context(skill_lang:reduce/2, Msg)))
+    ;   true
+    ).
+
+%!  shown_term(+Term, -Text) is det.
+%
+%   Text (an atom) is Term written quoted with its variables as `_`.
+
+shown_term(Term, Text) :-
+    copy_term(Term, Copy),
+    numbervars(Copy, 0, _, [singletons(true)]),
+    format(atom(Text), '~W', [Copy, [quoted(true), numbervars(true)]]).
+
+%!  rule_where_text(+Process, -Text) is det.
+%
+%   Text (an atom) names the rule of Process and where it is:
+%   `rule touch/1 at File:Line`, or `no rule` when it has none.
+
+rule_where_text(Process, Text) :-
+    (   callable(Process),
+        functor(Process, N, A),
+        functor(Gen, N, A),
+        once(rule_decl(Gen, _, File, Line))
+    ->  format(atom(Text), 'rule ~w/~w at ~w:~w', [N, A, File, Line])
+    ;   Text = 'no rule'
     ).
 
 %!  check_prim_dir(+P, @Dir) is det.
@@ -594,9 +637,25 @@ loop_error(P, Chain, Max) :-
     ),
     atomic_list_concat_terms(Path, ' -> ', PathText),
     last(Chain, Root),
-    format(atom(Msg), 'process ~q reduces forever: depth limit ~w exceeded (~w)',
-           [Root, Max, PathText]),
+    looping_process(Path0, Looping),
+    rule_where_text(Looping, Where),
+    format(atom(Msg), 'skill ~q reduces forever (~q repeats, ~w): depth limit ~w exceeded (~w)',
+           [Root, Looping, Where, Max, PathText]),
     throw(error(resource_error(reduction_depth), context(skill_lang:reduce/2, Msg))).
+
+%!  looping_process(+Path, -P) is det.
+%
+%   P is the first process of the reduction Path (root first) whose name
+%   and arity come again later in it: the rule that loops.
+
+looping_process(Path, P) :-
+    (   append(_, [P|Later], Path),
+        functor(P, N, A),
+        functor(G, N, A),
+        memberchk(G, Later)
+    ->  true
+    ;   Path = [P|_]
+    ).
 
 %!  atomic_list_concat_terms(+Terms, +Sep, -Text) is det.
 %
@@ -647,8 +706,19 @@ process_kind(Process, Kind) :-
 %   `Dir-cs(CS, prims(Pos,Force), Mode, Initial, Success, Fail)` in
 %   distinct directions; Goal a list of alternatives, each a list of
 %   `Dir-States`. A one-stage process is a one-skill task.
+%
+%   @error instantiation_error if Process is not ground (the message
+%          names it and its rule's file:line)
 
 process_plan(Process, task(Process, Skills)) :-
+    (   ground(Process)
+    ->  true
+    ;   rule_where_text(Process, Where),
+        shown_term(Process, ProcessText),
+        format(atom(Msg), 'task ~w has unbound variables (~w): give every argument, e.g. a direction d1, d2 or d3',
+               [ProcessText, Where]),
+        throw(error(instantiation_error, context(skill_lang:process_plan/2, Msg)))
+    ),
     reduce(Process, Tree),
     tree_skills(Tree, Skills).
 
