@@ -63,6 +63,50 @@ test(approach_clears_chamfer) :-
     assertion(near(X, 14.1)),
     assertion(near(Z, 10.0)).
 
+test(approach_sides) :-
+    forall(member(Side-Point-Sliding-Axis1,
+                  [ '+x'-[14.1, 0.0, 10.0]-d1-[1.0, 0.0, 0.0],
+                    '-x'-[-14.1, 0.0, 10.0]-d1-[-1.0, 0.0, 0.0],
+                    '+y'-[0.0, 12.6, 10.0]-d3-[1.0, 0.0, 0.0],
+                    '-y'-[0.0, -12.6, 10.0]-d3-[-1.0, 0.0, 0.0] ]),
+           ( kb_reset,
+             kb_set_param(approach_side, Side),
+             landmark(approach, [X, Y, Z], _),
+             Point = [PX, PY, PZ],
+             assertion((near(X, PX), near(Y, PY), near(Z, PZ))),
+             approach_side(Side, S, _),
+             assertion(S == Sliding),
+             direction_axis(d1, A1),
+             assertion(A1 == Axis1) )),
+    kb_reset.
+
+test(plus_y_ranges_follow_the_sliding_direction) :-
+    kb_reset,
+    kb_set_param(approach_side, '+y'),
+    kb_set_param(pos_error_mm, [0.5, 2.0, 0.0]),
+    landmark_range(hole_edge, d3, Lo3, Hi3),
+    landmark_range(hole_edge, d1, Lo1, Hi1),
+    landmark(approach, [_, Y, _], _),
+    dir_range(fit(d3, d2), d3, Target, _),
+    kb_reset,
+    assertion(near(Lo3, -0.0021)),
+    assertion(near(Hi3, 0.003)),
+    assertion(near(Lo1, -0.0006)),
+    assertion(near(Hi1, 0.0006)),
+    assertion(near(Y, 14.1)),
+    assertion(Target == hole_edge-butting).
+
+test(bad_side, [error(domain_error(side, '+z'), _)]) :-
+    kb_set_param(approach_side, '+z').
+
+test(missing_target_names_skill_and_rule) :-
+    kb_reset,
+    catch(dir_range(touch(d1), d1, _, _),
+          error(existence_error(landmark_range, work-d1), context(_, Msg)), true),
+    assertion(sub_atom(Msg, 0, _, _, 'skill touch(d1) (rule touch/1 at ')),
+    assertion(sub_atom(Msg, _, _, _, 'skill_base.pl:')),
+    assertion(sub_atom(Msg, _, _, _, 'work/contact along d1 does not exist')).
+
 test(unknown_param, [error(existence_error(kb_param, colour))]) :-
     kb_set_param(colour, 1).
 

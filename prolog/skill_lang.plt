@@ -6,6 +6,7 @@
 loop_a(D) :=> loop_b(D).
 loop_b(D) :=> loop_a(D).
 broken(D) :=> position_to_s(D) * force_to_s(D).
+free_body :=> touch_to(_Dir).
 
 :- dynamic user:crs_captured/1.
 
@@ -54,6 +55,22 @@ test(loop_stopped) :-
     catch(reduce(loop_a(d2), _), error(resource_error(reduction_depth), context(_, Msg)), true),
     assertion(atom(Msg)),
     assertion(sub_atom(Msg, _, _, _, 'loop_a(d2)')).
+
+test(loop_names_rule_file_line) :-
+    catch(reduce(loop_a(d2), _), error(resource_error(reduction_depth), context(_, Msg)), true),
+    assertion(sub_atom(Msg, 0, _, _, 'skill loop_a(d2) reduces forever')),
+    assertion(sub_atom(Msg, _, _, _, 'rule loop_a/1 at ')),
+    assertion(sub_atom(Msg, _, _, _, 'skill_lang.plt:6')).
+
+test(unbound_task_head) :-
+    catch(process_plan(loop_a(_), _), error(instantiation_error, context(_, Msg)), true),
+    assertion(sub_atom(Msg, 0, _, _, 'task loop_a(_) has unbound variables')),
+    assertion(sub_atom(Msg, _, _, _, 'skill_lang.plt:6')).
+
+test(unbound_body_variable) :-
+    catch(reduce(free_body, _), error(instantiation_error, context(_, Msg)), true),
+    assertion(sub_atom(Msg, 0, _, _, 'skill free_body (rule free_body/0 at ')),
+    assertion(sub_atom(Msg, _, _, _, 'touch_to(_) has unbound variables')).
 
 test(product_of_two_forces_needs_declaration,
      [error(existence_error(control_skill, broken(d1)), _)]) :-
