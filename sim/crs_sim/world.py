@@ -274,15 +274,17 @@ class World:
     def task_poses(self) -> list[PathPose]:
         """The tool poses the task needs, in path order (see :mod:`crs_sim.placement`).
 
-        The start pose, then the knowledge base's landmarks (``approach``,
+        The start pose (when it is not a landmark), then the knowledge base's landmarks (``approach``,
         ``work``, ``hole_edge``, ``hole_bottom``), then the hole bottom at
         the corners of part a's placement tolerance; the tool along T.
         """
-        points: list[tuple[str, tuple[float, ...]]] = [("start", tuple(self.start_p_TTool_T))]
         order = {"approach": 0, "work": 1, "hole_edge": 2, "hole_bottom": 3}
         marks = sorted(self.kb.get("landmarks", []), key=lambda m: order.get(str(m.get("name")), 9))
-        for mark in marks:
-            points.append((str(mark["name"]), tuple(float(v) * 1e-3 for v in mark["point_mm"])))
+        points = [(str(m["name"]), tuple(float(v) * 1e-3 for v in m["point_mm"])) for m in marks]
+        start = tuple(float(v) for v in self.start_p_TTool_T)
+        same = [name for name, pt in points if np.allclose(start, pt, atol=1e-9)]
+        # The start first (its solution starts the arm), named after its landmark if it is one.
+        points = [(same[0] if same else "start", start)] + [pt for pt in points if pt[0] not in same[:1]]
         tol = [float(v) * 1e-3 for v in self.scenario.pos_error_mm]
         return task_poses(self.X_WT, points, tol[:2])
 
