@@ -33,13 +33,14 @@ Exit status 0 (the figures are the result), 2 for bad input.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import sys
 import tempfile
 import time
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -232,6 +233,16 @@ def run_one(session: Session, task: str, scenario: Scenario) -> tuple[bool, str]
     return result.success, result.reason
 
 
+@contextlib.contextmanager
+def matrix_session() -> Iterator[Session]:
+    """A Session with the matrix's skill file (:func:`skill_file_text`) consulted."""
+    with tempfile.TemporaryDirectory(prefix="crs_conformance_") as tmp:
+        path = Path(tmp) / "conformance.pl"
+        path.write_text(skill_file_text(), encoding="utf-8")
+        with Session([path]) as session:
+            yield session
+
+
 def run_cells(
     cells: Sequence[Cell],
     rpys: Sequence[tuple[float, float, float]],
@@ -239,37 +250,29 @@ def run_cells(
     base: Scenario | None = None,
     session: Session | None = None,
 ) -> list[Outcome]:
-    """Run every cell at every orientation and seed (one Session for all).
+    """Run every cell at every orientation and seed.
 
     Args:
         cells: The cells.
         rpys: Fixture orientations (deg).
         seeds: Run seeds.
         base: The scenario the orientation and seed are set on.
-        session: An open Session to use (one is opened otherwise).
+        session: A Session of :func:`matrix_session` (one is opened otherwise).
     """
+    if session is None:
+        with matrix_session() as own:
+            return run_cells(cells, rpys, seeds, base, own)
     base = base or Scenario()
     seeds = list(seeds)
-    with tempfile.TemporaryDirectory(prefix="crs_conformance_") as tmp:
-        path = Path(tmp) / "conformance.pl"
-        path.write_text(skill_file_text(), encoding="utf-8")
-        own = session is None
-        sess = Session([path]) if session is None else session
-        if not own:
-            sess.consult(path)
-        try:
-            out: list[Outcome] = []
-            for cell in cells:
-                for rpy in rpys:
-                    for seed in seeds:
-                        scenario = Scenario.from_mapping({"fixture_rpy_deg": rpy, "seed": seed}, base)
-                        t0 = time.perf_counter()
-                        ok, reason = run_one(sess, cell.task, scenario)
-                        out.append(Outcome(cell.name, rpy, seed, ok, reason, time.perf_counter() - t0))
-            return out
-        finally:
-            if own:
-                sess.close()
+    out: list[Outcome] = []
+    for cell in cells:
+        for rpy in rpys:
+            for seed in seeds:
+                scenario = Scenario.from_mapping({"fixture_rpy_deg": rpy, "seed": seed}, base)
+                t0 = time.perf_counter()
+                ok, reason = run_one(session, cell.task, scenario)
+                out.append(Outcome(cell.name, rpy, seed, ok, reason, time.perf_counter() - t0))
+    return out
 
 
 def summarise(cells: Sequence[Cell], outcomes: Sequence[Outcome]) -> dict[str, Any]:
