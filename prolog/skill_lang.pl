@@ -879,4 +879,20 @@ system:term_expansion(Term, Clause) :-
     nonvar(Term),
     skill_term(Term),
     source_location(File, Line),
-    expand_skill_term(Term, File, Line, Clause).
+    catch(expand_skill_term(Term, File, Line, Clause), Error,
+          rethrow_with_context(Error)).
+
+%!  rethrow_with_context(+Error) is det.
+%
+%   Rethrow Error; an ISO error term with an unbound context (from
+%   library(error)) gets `context(skill_lang:load_skill_file/1, _)`, so a
+%   loader's message hook never mistakes the unbound context for a
+%   `file(...)` or `stream(...)` position.
+
+rethrow_with_context(Error) :-
+    (   nonvar(Error),
+        Error = error(Formal, Context),
+        var(Context)
+    ->  throw(error(Formal, context(skill_lang:load_skill_file/1, _)))
+    ;   throw(Error)
+    ).

@@ -79,13 +79,35 @@ def test_force_mode_up_moves_toward_the_obstacle_slower_near_the_range() -> None
     far = robot.axis_speed(up, 0.0)
     near = robot.axis_speed(up, 3.9)
     assert far < near < 0.0  # along -D, slower near the range
-    assert robot.axis_speed(up, 7.0) == 0.0  # never raises past the range
+    assert robot.axis_speed(up, 7.0) == 0.0  # never raises past hi + beyond_range_n (1 N)
     down = AxisCommand("force", "down", 0.01, (4.0, 6.0))
     assert robot.axis_speed(down, 9.0) > 0.0 and robot.axis_speed(down, 3.0) == 0.0
     hold = AxisCommand("force", "hold", 0.01, (4.0, 6.0))
     assert robot.axis_speed(hold, 2.0) < 0.0 < robot.axis_speed(hold, 8.0)
     assert robot.axis_speed(hold, 5.0) == pytest.approx(0.0)
     assert abs(robot.axis_speed(hold, -100.0)) == pytest.approx(0.01)  # clipped to the speed
+
+
+def test_force_mode_contract_beyond_the_range_and_hold_keeps_the_side() -> None:
+    """up goes beyond the range (force_to_m can confirm m), down below it, hold keeps the side."""
+    robot, _ = _robot()
+    up = AxisCommand("force", "up", 0.01, (4.0, 6.0))
+    assert robot.axis_speed(up, 6.3) < 0.0  # above hi but not yet hi + 1 N: still pressing
+    assert robot.axis_speed(up, 7.0) == 0.0
+    down = AxisCommand("force", "down", 0.01, (4.0, 6.0))
+    assert robot.axis_speed(down, 3.5) > 0.0  # below lo but not yet lo - 1 N: still easing off
+    assert robot.axis_speed(down, 3.0) == 0.0
+    hold = AxisCommand("force", "hold", 0.01, (4.0, 6.0))
+    assert robot.axis_speed(hold, 6.5) < 0.0  # above the range: toward hi + 1 N, not back to mid
+    assert robot.axis_speed(hold, 7.5) > 0.0
+    assert robot.axis_speed(hold, 3.5) > 0.0  # below the range: toward lo - 1 N
+    light = AxisCommand("force", "hold", 0.01, (1.0, 5.0))
+    assert robot.axis_speed(light, 0.2) == 0.0  # lo - 1 N is no contact force: stay
+    # The target stays beyond_range_n under the safety stop (32 N of 40 N).
+    near_stop = AxisCommand("force", "up", 0.01, (20.0, 31.5))
+    assert robot.axis_speed(near_stop, 31.0) == 0.0
+    with pytest.raises(ParameterError, match="beyond_range_n"):
+        Robot(robot.library, robot.frames, beyond_range_n=-1.0)
 
 
 def test_uncommanded_directions_comply_to_zero_force_with_a_deadband() -> None:
