@@ -313,8 +313,12 @@ def print_matrix(summary: dict[str, Any]) -> None:
     print(f"TOTAL (possible cells) {summary['passed']}/{summary['runs']} = {summary['pass_rate']:.1%}")
 
 
-def run_peg(n: int, matrix_seed: int, base: Scenario | None = None) -> dict[str, Any]:
-    """``peg_in_hole`` over ``n`` random fixture orientations, each with its own seed."""
+def run_peg(n: int, matrix_seed: int, base: Scenario | None = None,
+            progress: bool = False) -> dict[str, Any]:
+    """``peg_in_hole`` over ``n`` random fixture orientations, each with its own seed.
+
+    With ``progress``, one line per run goes to stderr as it ends.
+    """
     base = base or Scenario()
     rng = np.random.default_rng(matrix_seed)
     runs: list[dict[str, Any]] = []
@@ -326,6 +330,8 @@ def run_peg(n: int, matrix_seed: int, base: Scenario | None = None) -> dict[str,
             ok, reason = run_one(session, "peg_in_hole", scenario)
             runs.append({"rpy_deg": list(rpy), "seed": k, "success": ok, "reason": reason,
                          "wall_s": round(time.perf_counter() - t0, 2)})
+            if progress:
+                print(f"peg {k + 1}/{n} rpy={list(rpy)} seed={k}: {reason}", file=sys.stderr, flush=True)
     reachable = [r for r in runs if not r["reason"].startswith("unreachable:")]
     ok = sum(r["success"] for r in reachable)
     return {"orientations": n, "reachable": len(reachable), "passed": ok,
@@ -344,13 +350,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap.add_argument("--peg", type=int, default=0, metavar="N",
                     help="instead: peg_in_hole over N random orientations")
     ap.add_argument("--json", action="store_true", help="print one JSON object")
+    ap.add_argument("--progress", action="store_true", help="one line per run on stderr")
     args = ap.parse_args(argv)
     try:
         if args.orientations < 1 or args.seeds < 1 or args.peg < 0:
             raise InputError("--orientations and --seeds must be >= 1, --peg >= 0")
         if args.peg:
             t0 = time.perf_counter()
-            peg = run_peg(args.peg, args.matrix_seed)
+            peg = run_peg(args.peg, args.matrix_seed, progress=args.progress)
             peg["wall_s"] = round(time.perf_counter() - t0, 1)
             if args.json:
                 print(json.dumps(peg))

@@ -5,9 +5,11 @@ in Drake's monogram notation), or ``(p, q)`` pairs with ``q`` a unit quaternion
 in PyBullet's ``(x, y, z, w)`` order. Every function here is pure numpy.
 
 Frames: W world, B robot base, T task frame (origin at the hole centre on
-part a's top surface, z = d2 out of the hole, x = d1 toward the approach
-landmark), Tool the shaft-bottom centre (z along the shaft toward the wrist),
-S the wrist force/torque sensor.
+part a's top surface, z = d2 out of the hole, x = d1 and y = d3 along the
+block's edges; the Sensor and Robot work in T, or in T turned half a turn
+about z for a negative approach side, see ``crs_sim.world.World.X_WK``),
+Tool the shaft-bottom centre (z along the shaft toward the wrist), S the
+wrist force/torque sensor.
 """
 
 from __future__ import annotations

@@ -8,7 +8,7 @@ them into the simulator's dimensions, so one edit of a fact changes what the
 robot believes (its ranges) and what the simulator builds.
 
 Frames: the block frame A has its origin at the hole centre on the block's top
-surface, z along the hole axis out of the hole, x toward the approach side (it
+surface, z along the hole axis out of the hole, x and y along its edges (it
 coincides with the task frame T when part a sits at its nominal pose). The
 shaft frame P has its origin at the shaft's bottom centre, z along the shaft
 axis toward the wrist. Units are metres and kilograms.

@@ -33,12 +33,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import UnreachablePoseError, UnreachableTaskError
-from crs_py.frames import inverse, make_pose, matrix_to_quat, rpy_to_matrix, translation
+from crs_py.frames import inverse, make_pose, rpy_to_matrix, translation
 
 Mat = NDArray[np.float64]
 
@@ -94,7 +95,7 @@ class Placement:
     radius_m: float
 
 
-def base_pose(p_WHole: Sequence[float], bearing_deg: float, radius_m: float) -> Mat:
+def base_pose(p_WHole: Sequence[float] | Mat, bearing_deg: float, radius_m: float) -> Mat:
     """The base on the floor (z = 0) at ``radius_m`` from the hole, bearing ``bearing_deg``, facing it."""
     b = math.radians(bearing_deg)
     x = float(p_WHole[0]) + radius_m * math.cos(b)
@@ -148,18 +149,18 @@ def task_poses(
     return out
 
 
-class _Solver:
-    """What the search needs of the kinematics (the protocol of ArmKinematics)."""
+class Solver(Protocol):
+    """What the search needs of the kinematics (:class:`crs_sim.pybullet_robot.ArmKinematics`)."""
 
     lower: list[float]
     upper: list[float]
 
-    def solve(self, X_BF: Mat, q_seed: list[float] | None) -> list[float]:  # pragma: no cover
-        raise NotImplementedError
+    def solve(self, X_BF: Mat, q_seed: list[float] | None) -> list[float]:
+        """Joint angles (rad) that put the flange at ``X_BF``; UnreachablePoseError otherwise."""
 
 
 def evaluate(
-    kin: _Solver,
+    kin: Solver,
     X_WB: Mat,
     poses: Sequence[PathPose],
     X_FlangeTool: Mat,
@@ -207,7 +208,7 @@ def evaluate(
 
 
 def choose_base(
-    kin: _Solver,
+    kin: Solver,
     X_WT: Mat,
     poses: Sequence[PathPose],
     X_FlangeTool: Mat,
@@ -240,8 +241,3 @@ def choose_base(
     raise UnreachableTaskError(
         pose.name.split(" ")[0], pose.describe(),
         f"{why} (from any of {len(tried)} base placements)")
-
-
-def quaternion_of(X: Mat) -> tuple[float, float, float, float]:
-    """The xyzw quaternion of a pose's rotation."""
-    return matrix_to_quat(X[:3, :3])

@@ -3,13 +3,16 @@
 PyBullet, DIRECT by default (``gui=True`` opens a window). The block (part a)
 sits on a fixture whose orientation is the scenario's ``fixture_rpy_deg``,
 rotated about the hole mouth, so the task-frame origin stays at one world
-point for every fixture orientation and the arm reaches upright, tilted and
-wall-mounted holes alike. The world places part a off its nominal pose by a
+point for every fixture orientation; the arm's base is placed for the
+fixture (:mod:`crs_sim.placement`), after a check that every landmark pose of
+the task is reachable, before anything moves. The world places part a off its nominal pose by a
 seeded uniform error (``pos_error_mm`` half-widths along T's axes); the robot
 only knows the nominal pose ``X_WT``. Ground truth (``X_WT_true``, the shaft's
 real pose, the contact wrench) is the world's alone and judges success.
 
-Frames: W world (z up), B arm base, T task frame (nominal), T_true the real
+Frames: W world (z up), B arm base, T task frame (nominal), K the working
+frame of the Sensor and the Robot (T with the directions' senses of the
+approach side), T_true the real
 hole frame, Tool the shaft-bottom centre, F the arm's flange (link6). SI units.
 
 The shaft is a link of the arm's multibody, fixed to the flange (a rigid
