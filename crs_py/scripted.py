@@ -15,7 +15,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
-from crs_py.errors import SafetyStop, SensorFault, UnreachablePoseError
+from crs_py.errors import ParameterError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.scenario import Scenario
 from crs_py.sensor import SensorReading
 from crs_py.trace import Observer, RunResult, Step, TickRecord
@@ -176,7 +176,14 @@ def run_scripted(
         ground truth. ``reason`` is ``"inserted"``, ``"missed"`` (slid past the
         hole), ``"not_inserted"`` (stopped short of the bottom), ``"timeout"``,
         ``"force_limit"``, ``"workspace"``, ``"unreachable"`` or ``"sensor_fault"``.
+
+    Raises:
+        ParameterError: An ``approach_side`` along y (the script slides along d1).
     """
+    if scenario.approach_side not in ("+x", "-x"):
+        raise ParameterError(
+            "approach_side", f"the scripted controller slides along d1 (+x or -x), not from "
+                             f"{scenario.approach_side} (use --controller crs)")
     run = _Run(scenario, trace, observer, gui, time_limit_s)
     world = run.cell.world
     spec = world.spec
