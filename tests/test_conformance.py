@@ -84,3 +84,16 @@ def test_seeded_sample_of_the_peg_in_hole_orientation_benchmark() -> None:
     result = conformance.run_peg(2, 7)
     assert result["orientations"] == 2
     assert result["passed"] == result["reachable"] == 2, result["failures"]
+
+
+def test_benchmark_command_line_prints_the_matrix_and_refuses_bad_input() -> None:
+    import subprocess
+
+    run = [sys.executable, str(SCRIPT)]
+    proc = subprocess.run([*run, "--cells", "nope"], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 2 and "not a cell" in proc.stderr
+    proc = subprocess.run([*run, "--cells", "pos_s_d3", "--orientations", "1", "--seeds", "1", "--json"],
+                          capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    out = __import__("json").loads(proc.stdout.strip().splitlines()[-1])
+    assert out["cells"]["pos_s_d3"]["passed"] == 1 and out["pass_rate"] == 1.0
