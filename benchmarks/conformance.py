@@ -23,7 +23,7 @@ here it is counted apart).
 
 Usage::
 
-    .venv/bin/python benchmarks/conformance.py [--orientations 4] [--seeds 3]
+    .venv/bin/python benchmarks/conformance.py [--orientations 4] [--seeds 3] [--first-seed 1]
         [--matrix-seed 7] [--cells pos_m_d1,force_l_d2] [--json]
     .venv/bin/python benchmarks/conformance.py --peg 200 [--matrix-seed 7] [--json]
 
@@ -345,6 +345,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--orientations", type=int, default=4, help="fixture orientations (the first upright)")
     ap.add_argument("--seeds", type=int, default=3, help="run seeds per orientation")
+    ap.add_argument("--first-seed", type=int, default=1, help="the first run seed (default 1)")
     ap.add_argument("--matrix-seed", type=int, default=7, help="seed of the orientation draw")
     ap.add_argument("--cells", default="", help="comma-separated cell names (default: all)")
     ap.add_argument("--peg", type=int, default=0, metavar="N",
@@ -377,7 +378,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2
     rpys = orientations(args.orientations, args.matrix_seed)
     t0 = time.perf_counter()
-    outcomes = run_cells(cells, rpys, range(1, args.seeds + 1))
+    seeds = range(args.first_seed, args.first_seed + args.seeds)
+    outcomes = run_cells(cells, rpys, seeds)
     summary = summarise(cells, outcomes)
     summary["orientations"] = [list(r) for r in rpys]
     summary["seeds"] = args.seeds
@@ -385,7 +387,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.json:
         print(json.dumps(summary))
     else:
-        print(f"orientations (matrix seed {args.matrix_seed}): {rpys}; seeds 1..{args.seeds}")
+        print(f"orientations (matrix seed {args.matrix_seed}): {rpys}; seeds {seeds.start}..{seeds.stop - 1}")
         print_matrix(summary)
         print(f"wall time {summary['wall_s']} s")
     return 0
