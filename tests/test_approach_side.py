@@ -21,7 +21,7 @@ from crs_py.session import Session
 from crs_sim.world import World
 from tests.helpers import crs
 
-PEG3 = "peg3 :=> touch(d2) >> fit(d3, d2) >> insert(d2).\n"
+PEG3 = "% peg3.pl: peg_in_hole with the slide along d3\npeg3 :=> touch(d2) >> fit(d3, d2) >> insert(d2).\n"
 
 
 def test_scenario_key_parses_validates_and_round_trips(tmp_path: Path) -> None:

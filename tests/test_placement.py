@@ -52,7 +52,7 @@ def test_unreachable_start_is_refused_before_anything_moves() -> None:
 def test_crs_run_exits_2_naming_the_unreachable_landmark(tmp_path: Path) -> None:
     path = tmp_path / "far.pl"
     path.write_text(":- kb_set_param(approach_height_mm, 800).\n", encoding="utf-8")
-    proc = crs("run", "peg_in_hole", str(path), "--json")
+    proc = crs("run", "peg_in_hole", str(path), "--json", "--trust")  # a directive: trusted loading
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.splitlines() if ln and not ln.startswith("pybullet build time")]
     assert len(lines) == 1 and "landmark approach is unreachable: tool at [14.1, 0.0, 960.0] mm" in lines[0]
