@@ -3,13 +3,16 @@
 PyBullet, DIRECT by default (``gui=True`` opens a window). The block (part a)
 sits on a fixture whose orientation is the scenario's ``fixture_rpy_deg``,
 rotated about the hole mouth, so the task-frame origin stays at one world
-point for every fixture orientation and the arm reaches upright, tilted and
-wall-mounted holes alike. The world places part a off its nominal pose by a
+point for every fixture orientation; the arm's base is placed for the
+fixture (:mod:`crs_sim.placement`), after a check that every landmark pose of
+the task is reachable, before anything moves. The world places part a off its nominal pose by a
 seeded uniform error (``pos_error_mm`` half-widths along T's axes); the robot
 only knows the nominal pose ``X_WT``. Ground truth (``X_WT_true``, the shaft's
 real pose, the contact wrench) is the world's alone and judges success.
 
-Frames: W world (z up), B arm base, T task frame (nominal), T_true the real
+Frames: W world (z up), B arm base, T task frame (nominal), K the working
+frame of the Sensor and the Robot (T with the directions' senses of the
+approach side), T_true the real
 hole frame, Tool the shaft-bottom centre, F the arm's flange (link6). SI units.
 
 The shaft is a link of the arm's multibody, fixed to the flange (a rigid
@@ -44,6 +47,7 @@ from crs_py.frames import (
 from crs_py.scenario import Scenario
 from crs_sim.display import display_available
 from crs_sim.parts import PartSpecs, approach_point_T, block_boxes, part_specs
+from crs_sim.placement import CLEARANCE_M, PathPose, Placement, choose_base, task_poses
 
 Mat = NDArray[np.float64]
 
@@ -60,6 +64,24 @@ FLANGE_LINK = 6
 #: The shaft is one more link of the arm, fixed to the flange.
 SHAFT_LINK = 7
 ARM_URDF = "xarm/xarm6_robot.urdf"
+
+
+def working_frame_T(kb: Mapping[str, Any]) -> Mat:
+    """The working frame K in T, ``X_TK``, from the knowledge base's direction axes.
+
+    K's x, y, z are the axes of d1, d3, d2 (``direction_axes_T``); without
+    them (an older knowledge base) K is T.
+
+    Raises:
+        SimError: The axes are not a right-handed orthonormal frame.
+    """
+    axes = kb.get("direction_axes_T")
+    if not axes:
+        return np.eye(4)
+    R = np.column_stack([np.asarray(axes[d], dtype=float) for d in ("d1", "d3", "d2")])
+    if not (np.allclose(R.T @ R, np.eye(3), atol=1e-9) and np.linalg.det(R) > 0.0):
+        raise SimError(f"direction axes {axes} are not a right-handed frame")
+    return make_pose((0.0, 0.0, 0.0), R)
 
 
 def arm_with_shaft_urdf(spec: PartSpecs) -> str:
@@ -107,6 +129,10 @@ class ContactSample:
 class World:
     """The PyBullet world of one run.
 
+    Raises:
+        UnreachableTaskError: A landmark pose of the task is out of the arm's
+            reach (before anything moves; bad input, exit 2).
+
     Args:
         scenario: The run's parameters; ``seed`` seeds the run's one generator.
         gui: Open a PyBullet GUI window instead of DIRECT.
@@ -120,9 +146,14 @@ class World:
         client: PyBullet client id.
         rng: The run's random generator (pose error first, then sensor noise).
         spec: The part dimensions.
-        X_WB: Arm base pose.
+        X_WB: Arm base pose, chosen for the fixture (:mod:`crs_sim.placement`).
+        placement: The chosen placement (bearing, distance, margin score).
         X_WT: Nominal task frame (what the robot knows).
         X_WT_true: Real hole frame (part a's actual pose).
+        X_WK: The working frame K of the Sensor and the Robot: the nominal T
+            with its axes along the knowledge base's direction axes (T itself
+            for a positive approach side, T turned half a turn about z for a
+            negative one), so d1, d2, d3 are K's x, z, y.
         pos_error_T: The drawn pose error of part a along T, m.
     """
 
@@ -165,12 +196,19 @@ class World:
         hw = np.abs(np.asarray(scenario.pos_error_mm, dtype=float)) * 1e-3
         self.pos_error_T = self.rng.uniform(-hw, hw)
         self.X_WT_true = self.X_WT @ translation(self.pos_error_T)
+        self.X_WK = self.X_WT @ working_frame_T(kb)
 
         self.block = self._make_block()
         self.arm = self._load_arm(cid)
         self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
         self.start_p_TTool_T = start_p_TTool_T or approach_point_T(kb)
-        self.q_start = self._initial_joints()
+        try:
+            self.placement = self._place_arm()
+        except BaseException:
+            self.close()
+            raise
+        self.X_WB = self.placement.X_WB
+        self.q_start = self._initial_joints(self.placement.q_start)
 
     # ----------------------------------------------------------------- building
     def _make_block(self) -> int:
@@ -236,16 +274,58 @@ class World:
         )
         return int(arm)
 
-    def _initial_joints(self) -> list[float]:
-        """Place the arm (with its shaft) at the start pose; start the joint motors there."""
+    def task_poses(self) -> list[PathPose]:
+        """The tool poses the task needs, in path order (see :mod:`crs_sim.placement`).
+
+        The start pose (when it is not a landmark), then the knowledge base's landmarks (``approach``,
+        ``work``, ``hole_edge``, ``hole_bottom``), then the hole bottom at
+        the corners of part a's placement tolerance; the tool along T.
+        """
+        order = {"approach": 0, "work": 1, "hole_edge": 2, "hole_bottom": 3}
+        marks = sorted(self.kb.get("landmarks", []), key=lambda m: order.get(str(m.get("name")), 9))
+        points = [(str(m["name"]), tuple(float(v) * 1e-3 for v in m["point_mm"])) for m in marks]
+        start = tuple(float(v) for v in self.start_p_TTool_T)
+        same = [name for name, pt in points if np.allclose(start, pt, atol=1e-9)]
+        # The start first (its solution starts the arm), named after its landmark if it is one.
+        points = [(same[0] if same else "start", start)] + [pt for pt in points if pt[0] not in same[:1]]
+        tol = [float(v) * 1e-3 for v in self.scenario.pos_error_mm]
+        return task_poses(self.X_WT, points, tol[:2])
+
+    def _place_arm(self) -> Placement:
+        """Choose the arm base for this fixture and move the arm there (nothing is simulated yet).
+
+        Raises:
+            UnreachableTaskError: A landmark pose is out of reach from every
+                candidate base placement.
+        """
         from crs_sim.pybullet_robot import ArmKinematics
 
         kin = ArmKinematics()
         try:
-            X_WTool = self.X_WT @ translation(self.start_p_TTool_T)
-            q = kin.solve(inverse(self.X_WB) @ X_WTool @ inverse(self.X_FlangeTool), None)
+            placement = choose_base(kin, self.X_WT, self.task_poses(), self.X_FlangeTool, self._clearance)
         finally:
             kin.close()
+        pos, orn = pose_to_pq(placement.X_WB)
+        p.resetBasePositionAndOrientation(self.arm, pos, orn, physicsClientId=self.client)
+        return placement
+
+    def _clearance(self, X_WB: Mat, q: list[float]) -> float:
+        """Least distance (m) between part a and the arm's links but the shaft, with the base at
+        ``X_WB`` and joints ``q`` (a kinematic check before the run; up to CLEARANCE_M + 1 mm)."""
+        cid = self.client
+        pos, orn = pose_to_pq(X_WB)
+        p.resetBasePositionAndOrientation(self.arm, pos, orn, physicsClientId=cid)
+        for j, qj in zip(ARM_JOINTS, q):
+            p.resetJointState(self.arm, j, qj, 0.0, physicsClientId=cid)
+        reach = CLEARANCE_M + 1e-3
+        least = reach
+        for link in range(-1, SHAFT_LINK):
+            for cp in p.getClosestPoints(self.arm, self.block, reach, linkIndexA=link, physicsClientId=cid):
+                least = min(least, float(cp[8]))
+        return least
+
+    def _initial_joints(self, q: list[float]) -> list[float]:
+        """Place the arm (with its shaft) at the start pose ``q``; start the joint motors there."""
         cid = self.client
         for j, qj in zip(ARM_JOINTS, q):
             p.resetJointState(self.arm, j, qj, 0.0, physicsClientId=cid)
