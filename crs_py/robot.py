@@ -21,12 +21,15 @@ Semantics (the contract with the automata; ``up`` raises the measured quantity):
 
 Safety: in contact, motion into the obstacle is capped at
 ``contact_speed_m_s`` (so the force climbs by at most a few newtons per tick).
-When the measured contact force exceeds ``stop_fraction * force_limit_n`` on a
-valid reading that climbed there (the previous one was above half of it), or
-on two consecutive valid readings (so one spike does not trip it), or a
-commanded pose leaves the workspace box, the robot backs off (force) or
-holds (workspace) and raises :class:`~crs_py.errors.SafetyStop`; the stop is
-latched until :meth:`Robot.clear_stop`. An unreachable pose raises
+Every tick the predictive force guard (:class:`crs_py.safety.ForceGuard`)
+screens the reading (a spike is treated as a dropout) and predicts the
+contact force at the end of the tick from the measured stiffness and the
+commanded motion: in free space it slows the motion so that an obstacle met
+now stays under the limit, in contact it stops before the prediction passes
+``stop_fraction * force_limit_n``. On a stop, or when a commanded pose leaves
+the workspace box, the robot backs off (force) or holds (workspace) and
+raises :class:`~crs_py.errors.SafetyStop`; the stop is latched until
+:meth:`Robot.clear_stop`. An unreachable pose raises
 :class:`~crs_py.errors.UnreachablePoseError` from the library.
 
 One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
@@ -49,6 +52,7 @@ One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
 
 from __future__ import annotations
 
+import dataclasses
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -59,6 +63,7 @@ from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SafetyStop
 from crs_py.frames import AXIS, TaskFrames, make_pose
+from crs_py.safety import ForceGuard, GuardConfig
 from crs_py.sensor import SensorReading
 
 Mat = NDArray[np.float64]
@@ -205,7 +210,8 @@ class Robot:
         library: The backend.
         frames: The coordinate transformation state (nominal T).
         force_limit_n: Hard force limit, N.
-        stop_fraction: The stop trips above this fraction of the limit.
+        stop_fraction: The guard stops before its predicted force passes this
+            fraction of the limit (:attr:`GuardConfig.guard_fraction`).
         admittance_m_s_n: Force-mode gain, m/s per N of force error.
         compliance_m_s_n: Gain of the compliance of uncommanded directions, m/s per N.
         compliance_deadband_n: Forces below this do not move an uncommanded
@@ -216,6 +222,7 @@ class Robot:
             impact from free space at this speed stays under the force limit).
         contact_force_n: Force magnitude above which the tool is in contact, N.
         workspace_T: Per axis of T, ``(min, max)`` of the commanded tool position, m.
+        guard: The force guard's other parameters (:class:`crs_py.safety.GuardConfig`).
     """
 
     def __init__(
@@ -233,6 +240,7 @@ class Robot:
         max_speed_m_s: float = 0.02,
         contact_force_n: float = 1.0,
         workspace_T: tuple[tuple[float, float], ...] = ((-0.08, 0.08), (-0.08, 0.08), (-0.07, 0.15)),
+        guard: GuardConfig | None = None,
     ) -> None:
         if not force_limit_n > 0.0:
             raise ParameterError("force_limit_n", f"must be > 0, got {force_limit_n}")
@@ -252,16 +260,43 @@ class Robot:
         X_TTool = frames.tool_in_T(library.read_tool_pose())
         self._R_TTool = X_TTool[:3, :3].copy()
         self.p_cmd_T = X_TTool[:3, 3].copy()
-        self._over = 0
-        self._last_magnitude = 0.0
         self.contact_speed = float(contact_speed_m_s)
         self.stopped: str = ""
+        cfg = dataclasses.replace(guard or GuardConfig(), guard_fraction=stop_fraction)
+        #: The predictive force guard (see :mod:`crs_py.safety`).
+        self.guard = ForceGuard(self.force_limit_n, library.dt_s,
+                                contact_force_n=self.contact_force_n, config=cfg)
+        self._screened: tuple[SensorReading, SensorReading] | None = None
 
     def clear_stop(self) -> None:
         """Release a latched safety stop."""
         self.stopped = ""
-        self._over = 0
-        self._last_magnitude = 0.0
+        self.guard.reset()
+
+    def set_noise(self, sigma_n: float, contact_force_n: float) -> None:
+        """Take the tare's noise estimate: the guard's noise band and the contact threshold.
+
+        Args:
+            sigma_n: Standard deviation of the force noise per axis, N.
+            contact_force_n: Force magnitude above which the tool is in contact, N.
+        """
+        self.contact_force_n = float(contact_force_n)
+        self.guard.set_noise(sigma_n, self.contact_force_n)
+
+    def screen(self, reading: SensorReading) -> SensorReading:
+        """The reading as the force guard believes it: a refused spike is a dropout.
+
+        Call at most once per tick, with the tick's fresh reading; pass the
+        returned reading to :meth:`command` (which screens a reading it has
+        not seen itself). A refused reading comes back with ``valid=False``
+        (its wrench and qualitative values are kept for the trace).
+        """
+        if self._screened is not None and reading is self._screened[1]:
+            return reading
+        ok = self.guard.screen(reading.F_Tool_T[:3], reading.valid, self.p_cmd_T)
+        out = reading if ok == reading.valid else dataclasses.replace(reading, valid=False)
+        self._screened = (reading, out)
+        return out
 
     def cap_push(self, v_T: Mat, F_T: Mat) -> Mat:
         """Limit the speed into a touched obstacle to ``contact_speed``.
@@ -353,25 +388,11 @@ class Robot:
                     )
         if self.stopped:
             raise SafetyStop(self.stopped, "robot is stopped; clear_stop() first")
+        if self._screened is None or reading is not self._screened[1]:
+            reading = self.screen(reading)
+        self._screened = None
         F = reading.F_Tool_T[:3]
         dt = self.library.dt_s
-        if reading.valid:
-            magnitude = float(np.linalg.norm(F))
-            over = magnitude > self.stop_force_n
-            # A lone spike jumps from a low force; a real overload climbs to it.
-            climbing = self._last_magnitude > 0.5 * self.stop_force_n
-            self._over = self._over + 1 if over else 0
-            self._last_magnitude = magnitude
-            if over and (climbing or self._over >= 2):
-                back = F / magnitude * 0.5e-3
-                self.p_cmd_T = self.p_cmd_T + back
-                self._move()
-                self.stopped = "force_limit"
-                raise SafetyStop(
-                    "force_limit",
-                    f"|F| = {magnitude:.1f} N > {self.stop_force_n:.1f} N"
-                    f" ({self.force_limit_n:.0f} N limit); backed off 0.5 mm",
-                )
         v = np.zeros(3)
         for direction, i in AXIS.items():
             cmd = parsed.get(direction)
@@ -383,6 +404,17 @@ class Robot:
                 v[i] = self.axis_speed(cmd, float(F[i]))
         if reading.valid:
             v = self.cap_push(v, F)
+        verdict = self.guard.govern(v, self.p_cmd_T)
+        if verdict.stop:
+            n = self.guard.backoff_direction(self.p_cmd_T)
+            self.p_cmd_T = self.p_cmd_T + n * self.guard.config.backoff_m
+            self._move()
+            self.stopped = "force_limit"
+            raise SafetyStop(
+                "force_limit",
+                f"{verdict.stop}; backed off {self.guard.config.backoff_m * 1e3:g} mm",
+            )
+        v = verdict.v_T
         p_new = self.p_cmd_T + v * dt
         lo, hi = self.workspace_T[:, 0], self.workspace_T[:, 1]
         if np.any(p_new < lo) or np.any(p_new > hi):

@@ -27,6 +27,12 @@ from typing import Any, Callable, Iterable, Mapping
 
 from crs_py.errors import InputError, ParameterError
 
+#: The force guard stops before its predicted force passes this fraction of
+#: ``force_limit_n`` (see :mod:`crs_py.safety`).
+STOP_FRACTION = 0.8
+#: The guard's noise band, in standard deviations of ``noise_n`` per axis.
+NOISE_Z = 3.0
+
 
 @dataclass(frozen=True)
 class ParamSpec:
@@ -268,6 +274,44 @@ class Scenario:
                 "physics_hz",
                 f"must be an integer multiple of control_hz ({self.control_hz!r}), "
                 f"got {self.physics_hz!r}")
+
+        if self.dropout_rate >= 1.0:
+            raise ParameterError(
+                "dropout_rate", f"must be < 1 (every reading would be missing), got {self.dropout_rate!r}")
+        guard_n = STOP_FRACTION * self.force_limit_n
+        band_n = NOISE_Z * self.noise_n * math.sqrt(3.0)
+        if band_n >= 0.5 * guard_n:
+            raise ParameterError(
+                "noise_n",
+                f"{self.noise_n!r} N of noise hides up to {band_n:.2f} N ({NOISE_Z:g} sigma on three"
+                f" axes), half or more of the force guard's {guard_n:.2f} N"
+                f" ({STOP_FRACTION:g} x force_limit_n {self.force_limit_n!r} N):"
+                f" lower noise_n or raise force_limit_n")
+
+    def check_force_ranges(self, ranges: Iterable[tuple[str, float, float]]) -> None:
+        """Refuse force ranges that reach the safety stop of this scenario's limit.
+
+        The force guard stops the robot before its predicted force passes
+        ``STOP_FRACTION * force_limit_n``, so a force-controlled stage whose
+        range reaches that level could never be held there. Checked before the
+        world is built.
+
+        Args:
+            ranges: ``(label, lo, hi)`` per force range used in force mode, N
+                (the label names the skill, direction and range).
+
+        Raises:
+            ParameterError: naming ``force_limit_n`` and the first offending range.
+        """
+        stop_n = STOP_FRACTION * self.force_limit_n
+        for label, lo, hi in ranges:
+            if hi >= stop_n:
+                raise ParameterError(
+                    "force_limit_n",
+                    f"{self.force_limit_n!r} N puts the safety stop at {stop_n:.1f} N"
+                    f" ({STOP_FRACTION:g} x the limit), but the force range ({lo!r}, {hi!r}) N"
+                    f" of {label} reaches it: raise force_limit_n above"
+                    f" {hi / STOP_FRACTION:.1f} N or lower the range")
 
     @property
     def steps_per_tick(self) -> int:

@@ -192,6 +192,7 @@ class Scheduler:
             reason="inserted" if success and inserts else reason,
             sim_time_s=world.time_s,
             peak_force_n=self.peak_force_n,
+            peak_true_force_n=world.peak_contact_force_n,
             insertion_depth_mm=world.insertion_depth_m() * 1e3,
             steps=self.steps,
             trace=self.records,
@@ -315,7 +316,8 @@ class Scheduler:
             while status == "running":
                 t_s = cell.world.time_s
                 self._check_time(t_s, live)
-                reading = cell.sensor.read()
+                # A reading the force guard refuses (a spike) counts as a dropout.
+                reading = cell.robot.screen(cell.sensor.read())
                 if reading.valid:
                     self.peak_force_n = max(self.peak_force_n, reading.force_magnitude_n)
                     dirs = info.active or tuple(commands)
@@ -379,6 +381,32 @@ class Scheduler:
             self.observer(self.cell.world, rec)
 
 
+def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, float]]:
+    """The force ranges ``task`` holds in force mode, with the scenario's part facts applied.
+
+    Returns:
+        ``(label, lo, hi)`` per force-mode direction of every stage, N; the
+        label names the skill, direction and range (``"insert(d2) along d2"``).
+
+    Raises:
+        UnknownSkillError, PrologError: The task does not reduce.
+    """
+    text = task.replace("\\", "\\\\").replace('"', '\\"')
+    goal = (
+        f'term_string(T, "{text}"), '
+        "findall([S,D,Lo,Hi], (skill_lang:process_plan(T, task(_, Sk)), member(skill(S, St, _), Sk),"
+        " member(stage(_, Ds), St), member(D-cs(_,_,force,_,_,_), Ds),"
+        " knowledge_base:dir_range(S, D, _, range(_,_,Lo,Hi))), L0), sort(L0, L)"
+    )
+    found = session.once(goal)
+    rows = found.get("L") if found else None
+    out: list[tuple[str, float, float]] = []
+    for row in rows if isinstance(rows, list) else []:
+        skill, direction, lo, hi = row  # type: ignore[misc]
+        out.append((f"{skill} along {direction}", float(lo), float(hi)))
+    return out
+
+
 def run_task(
     session: Session,
     task: str,
@@ -402,7 +430,10 @@ def run_task(
     from crs_py.kb import part_facts
     from crs_sim.cell import Cell
 
-    cell = Cell(scenario, gui=gui, kb=part_facts(scenario, session))
+    session.reduce(task)  # an unknown or malformed task: bad input, nothing built
+    kb = part_facts(scenario, session)
+    scenario.check_force_ranges(task_force_ranges(session, task))  # before the world is built
+    cell = Cell(scenario, gui=gui, kb=kb)
     try:
         return Scheduler(
             session, cell, variant=variant, config=config, trace=trace, observer=observer

@@ -217,6 +217,7 @@ def run_scripted(
             reason=reason,
             sim_time_s=world.time_s,
             peak_force_n=run.peak,
+            peak_true_force_n=run.cell.world.peak_contact_force_n,
             insertion_depth_mm=world.insertion_depth_m() * 1e3,
             steps=run.steps,
             trace=run.records,

@@ -6,6 +6,7 @@ W the world, Tool the tool (shaft bottom centre). Units SI.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -90,7 +91,10 @@ class RunResult:
         success: True when the shaft bottom reached the hole bottom within tolerance.
         reason: Why the run ended (``"inserted"``, ``"force_limit"``, ``"timeout"``...).
         sim_time_s: Simulated time used, s.
-        peak_force_n: Largest measured contact force magnitude, N.
+        peak_force_n: Largest measured contact force magnitude, N (readings
+            the force guard believed).
+        peak_true_force_n: Largest true contact force magnitude of any
+            physics step, N (the simulator's ground truth; NaN when unknown).
         insertion_depth_mm: Ground-truth depth of the shaft bottom below the hole mouth.
         steps: Executed processes in order.
         trace: Per-tick records (may be empty when tracing is off).
@@ -101,6 +105,7 @@ class RunResult:
     sim_time_s: float
     peak_force_n: float
     insertion_depth_mm: float
+    peak_true_force_n: float = math.nan
     steps: list[Step] = field(default_factory=list)
     trace: list[TickRecord] = field(default_factory=list)
 
@@ -111,6 +116,8 @@ class RunResult:
             "reason": self.reason,
             "sim_time_s": round(self.sim_time_s, 6),
             "peak_force_n": round(self.peak_force_n, 4),
+            "peak_true_force_n": (round(self.peak_true_force_n, 4)
+                                  if math.isfinite(self.peak_true_force_n) else None),
             "insertion_depth_mm": round(self.insertion_depth_mm, 4),
             "steps": [vars(s) for s in self.steps],
         }

@@ -1,0 +1,327 @@
+"""The predictive force guard: the hard force limit holds on the true contact force.
+
+The Robot process asks the guard twice a tick (:class:`ForceGuard`):
+
+1. :meth:`ForceGuard.screen` with the tick's sensor reading: is it a reading
+   the guard believes? A reading is refused (treated as a dropout, so every
+   force-driven direction holds) when its force jumped further from the last
+   believed one than the commanded motion in between can explain
+   (``stiffness * displacement`` plus the noise band): a spike. Three refused
+   readings in a row that agree with one another are believed (the force
+   really changed).
+2. :meth:`ForceGuard.govern` with the tool velocity the Robot wants to
+   command: it *predicts* the contact force at the end of the next control
+   period,
+
+       F_pred = |F_ref| + z * sigma + k * growth(d)
+
+   where ``F_ref`` is the last believed force, ``sigma`` the sensor noise (from
+   the tare, :meth:`crs_py.sensor.Sensor.tare`), ``k`` the contact stiffness
+   (the larger of a prior and the stiffness measured on the way into the
+   contact) and ``d`` the commanded tool displacement from where the tool was
+   when ``F_ref`` was measured (``lag_ticks`` control periods before its
+   reading, covering the sensor's averaging window and the arm's tracking lag)
+   to where it is commanded to be after this tick. In contact (``|F_ref|``
+   above the contact threshold) ``growth`` counts the displacement into the
+   contact normal and the whole sideways displacement; in free space the whole
+   displacement (an obstacle may be anywhere).
+
+   If ``F_pred`` stays at or below ``guard_fraction * force_limit_n`` the
+   velocity is commanded as it is. Otherwise, in free space the velocity is
+   scaled down until it does (a speed governor: the tool approaches any
+   obstacle slowly enough that the first tick of contact stays under the
+   limit); in contact the guard **stops** (:class:`~crs_py.errors.SafetyStop`
+   ``force_limit``): the Robot backs off along the contact force and latches.
+   Dropouts and refused readings leave ``F_ref`` where it was, so blind motion
+   accumulates in ``d`` and is governed the same way.
+
+Guarantee: the true contact force stays at or below ``force_limit_n`` as long
+as the contact is no stiffer than ``k`` and the sensor noise no larger than
+``sigma`` (z = 3 covers 99.7 % of readings per axis). The margin is
+``(1 - guard_fraction) * force_limit_n`` (20 % by default) for what the model
+leaves out: the peak of the physics steps within one period above the
+period's average, the arm's dynamic overshoot and an edge contact stiffer than
+the prior. ``benchmarks/faults.py`` measures the worst ratio of true peak to
+limit over force limits, skills, spike and dropout rates.
+
+Frames: every vector is in the task frame T, forces in N, positions in m.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from crs_py.errors import ParameterError
+
+Vec = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class GuardConfig:
+    """The guard's parameters (SI).
+
+    Attributes:
+        guard_fraction: The predicted force may reach this fraction of the limit.
+        stiffness_prior_n_m: Contact stiffness assumed before any is measured, N/m.
+        stiffness_max_n_m: Largest stiffness a measurement may raise it to, N/m.
+        impact_n_s_m: Peak force of an impact per unit approach speed, N/(m/s)
+            (the arm stopped by an obstacle in one physics step; about
+            1450 N s/m measured in the simulator at 2-20 mm/s, any physics rate).
+        lag_ticks: Control periods between the commanded position and the one
+            the tick's reading reflects (sensor averaging + arm lag).
+        noise_z: Noise band in standard deviations.
+        confirm_ticks: Refused readings in a row, agreeing with each other,
+            after which the force is believed to have changed.
+        jump_slack_n: Extra force change a reading may show beyond the
+            predicted one and the noise band before it is refused, N.
+        backoff_m: How far the Robot backs off on a stop, m.
+    """
+
+    guard_fraction: float = 0.8
+    stiffness_prior_n_m: float = 2.5e5
+    stiffness_max_n_m: float = 1.0e6
+    impact_n_s_m: float = 1500.0
+    lag_ticks: int = 2
+    noise_z: float = 3.0
+    confirm_ticks: int = 5
+    jump_slack_n: float = 1.0
+    backoff_m: float = 0.1e-3
+
+
+@dataclass
+class GuardVerdict:
+    """What :meth:`ForceGuard.govern` decided for one tick.
+
+    Attributes:
+        v_T: The velocity to command, m/s (the wanted one, or scaled down).
+        predicted_n: The predicted contact force at the end of the tick, N.
+        stop: Non-empty: stop now (why, for the SafetyStop message).
+    """
+
+    v_T: Vec
+    predicted_n: float
+    stop: str = ""
+
+
+class ForceGuard:
+    """Predicts the contact force a tick ahead and keeps it under the limit.
+
+    Args:
+        force_limit_n: The hard limit on the true contact force, N.
+        dt_s: Control period, s.
+        contact_force_n: Force magnitude above which the tool is in contact, N.
+        config: The guard's parameters.
+
+    Attributes:
+        sigma_n: Sensor noise per force axis, N (set by the tare).
+        stiffness_n_m: The stiffness used in the prediction, N/m.
+        peak_predicted_n: The largest force predicted for a commanded tick, N.
+    """
+
+    def __init__(
+        self,
+        force_limit_n: float,
+        dt_s: float,
+        *,
+        contact_force_n: float = 1.0,
+        config: GuardConfig | None = None,
+    ) -> None:
+        cfg = config or GuardConfig()
+        if not force_limit_n > 0.0:
+            raise ParameterError("force_limit_n", f"must be > 0, got {force_limit_n}")
+        if not 0.0 < cfg.guard_fraction <= 1.0:
+            raise ParameterError("guard_fraction", f"must be in (0, 1], got {cfg.guard_fraction}")
+        if cfg.lag_ticks < 0 or cfg.confirm_ticks < 1:
+            raise ParameterError("lag_ticks", "lag_ticks must be >= 0 and confirm_ticks >= 1")
+        self.config = cfg
+        self.force_limit_n = float(force_limit_n)
+        self.guard_n = cfg.guard_fraction * self.force_limit_n
+        self.dt_s = float(dt_s)
+        self.contact_force_n = float(contact_force_n)
+        self.sigma_n = 0.0
+        self.stiffness_n_m = cfg.stiffness_prior_n_m
+        self.peak_predicted_n = 0.0
+        self._F_ref: Vec = np.zeros(3)
+        self._f_ref = 0.0
+        #: Commanded positions of the last ticks, newest last (before this tick's command).
+        self._p_hist: deque[Vec] = deque(maxlen=cfg.lag_ticks + 1)
+        #: The commanded position the reference reading reflects.
+        self._p_anchor: Vec | None = None
+        self._refused: list[Vec] = []
+        self._contact_hist: deque[tuple[Vec, Vec]] = deque(maxlen=8)
+        #: The force growth over the reference the last prediction allowed, N.
+        self._growth_bound = 0.0
+
+    # ------------------------------------------------------------- noise, reset
+
+    def set_noise(self, sigma_n: float, contact_force_n: float | None = None) -> None:
+        """Set the noise per force axis (from the tare) and the contact threshold, N."""
+        if not (math.isfinite(sigma_n) and sigma_n >= 0.0):
+            raise ParameterError("sigma_n", f"must be finite and >= 0, got {sigma_n}")
+        self.sigma_n = float(sigma_n)
+        if contact_force_n is not None:
+            self.contact_force_n = float(contact_force_n)
+
+    @property
+    def reference_force_T(self) -> Vec:
+        """The last believed contact force in T, N (a copy)."""
+        return self._F_ref.copy()
+
+    def backoff_direction(self, p_cmd_T: Vec) -> Vec:
+        """Unit direction to back off along on a stop (zeros: hold where it is).
+
+        Along the believed contact force when the tool was moving into it;
+        otherwise (a force the motion cannot explain) back along the recent
+        commanded motion, the way the tool came, which was free.
+        """
+        anchor = self._history_anchor()
+        came = np.zeros(3) if anchor is None else np.asarray(p_cmd_T, dtype=float) - anchor
+        if self._f_ref > 0.0:
+            n = self._F_ref / self._f_ref
+            if float(came @ n) < 0.0:
+                return n
+        moved = float(np.linalg.norm(came))
+        return -came / moved if moved > 1e-9 else np.zeros(3)
+
+    @property
+    def noise_band_n(self) -> float:
+        """The force the noise may hide, N (``noise_z`` sigma per axis, as a magnitude)."""
+        return self.config.noise_z * self.sigma_n * math.sqrt(3.0)
+
+    def reset(self) -> None:
+        """Forget the reference reading (after a stop is cleared)."""
+        self._p_anchor = None
+        self._refused.clear()
+        self._contact_hist.clear()
+
+    # ------------------------------------------------------------- per tick
+
+    def _history_anchor(self) -> Vec | None:
+        """The commanded position ``lag_ticks`` ticks ago (the oldest kept), or None."""
+        return self._p_hist[0] if self._p_hist else None
+
+    def screen(self, F_T: Vec, valid: bool, p_cmd_T: Vec) -> bool:
+        """Whether to believe this tick's force reading; updates the reference.
+
+        Call exactly once per control tick, before :meth:`govern`.
+
+        Args:
+            F_T: The measured contact force in T, N (3 components).
+            valid: False on a sensor dropout.
+            p_cmd_T: The commanded tool position before this tick's command, m.
+
+        Returns:
+            True for a believed reading; False for a dropout or a refused one.
+        """
+        self._p_hist.append(np.array(p_cmd_T, dtype=float))
+        return valid and self._believe(np.asarray(F_T[:3], dtype=float), p_cmd_T)
+
+    def _believe(self, F: Vec, p_cmd_T: Vec) -> bool:
+        cfg = self.config
+        if self._p_anchor is None:
+            # The first tick (or after a reset): the tare found the tool in free
+            # space, so the reference is zero force where the tool is now.
+            self._F_ref = np.zeros(3)
+            self._f_ref = 0.0
+            self._p_anchor = np.asarray(p_cmd_T, dtype=float).copy()
+        # Plausible: within what the last prediction allowed the force to grow
+        # (the committed motion since the reference, and an impact), plus noise.
+        moved = float(np.linalg.norm(np.asarray(p_cmd_T) - self._p_anchor))
+        growth = max(self._growth_bound, self.stiffness_n_m * moved)
+        allowed = growth + 2.0 * self.noise_band_n + cfg.jump_slack_n
+        if float(np.linalg.norm(F - self._F_ref)) <= allowed:
+            self._refused.clear()
+            self._accept(F)
+            return True
+        band = 2.0 * self.noise_band_n + cfg.jump_slack_n
+        if self._refused and float(np.linalg.norm(F - self._refused[-1])) > band:
+            self._refused.clear()
+        self._refused.append(F)
+        if len(self._refused) >= cfg.confirm_ticks:
+            self._refused.clear()
+            self._accept(F)
+            return True
+        return False
+
+    def _accept(self, F: Vec) -> None:
+        """Take F as the reference force, measured at the oldest kept command."""
+        anchor = self._history_anchor()
+        self._growth_bound = 0.0
+        self._F_ref = F.copy()
+        self._f_ref = float(np.linalg.norm(F))
+        self._p_anchor = anchor.copy() if anchor is not None else None
+        self._measure_stiffness(F, anchor)
+
+    def _measure_stiffness(self, F: Vec, p: Vec | None) -> None:
+        """Raise the stiffness when the force climbed faster than assumed on the way in."""
+        if p is None or self._f_ref <= self.contact_force_n:
+            self._contact_hist.clear()
+            return
+        self._contact_hist.append((p.copy(), F.copy()))
+        if len(self._contact_hist) < self._contact_hist.maxlen:  # type: ignore[operator]
+            return
+        p0, F0 = self._contact_hist[0]
+        n = F / self._f_ref
+        into = -float((p - p0) @ n)
+        rise = self._f_ref - float(np.linalg.norm(F0))
+        if into > 2e-5 and rise > 4.0 * self.noise_band_n + self.config.jump_slack_n:
+            k = min(rise / into, self.config.stiffness_max_n_m)
+            if k > self.stiffness_n_m:
+                self.stiffness_n_m = k
+
+    def govern(self, v_T: Vec, p_cmd_T: Vec) -> GuardVerdict:
+        """The velocity to command this tick, slowed or refused to keep the force under the guard.
+
+        Args:
+            v_T: The velocity the Robot wants, m/s in T.
+            p_cmd_T: The commanded position before this tick, m in T.
+        """
+        cfg = self.config
+        k, b = self.stiffness_n_m, cfg.impact_n_s_m
+        v = np.asarray(v_T, dtype=float)
+        p = np.asarray(p_cmd_T, dtype=float)
+        anchor = self._p_anchor if self._p_anchor is not None else p
+        c = p - anchor  # committed since the reference reading
+        u = v * self.dt_s  # this tick's step
+        base = self._f_ref + self.noise_band_n
+        in_contact = self._f_ref > max(self.contact_force_n, self.noise_band_n)
+        if in_contact:
+            n = self._F_ref / self._f_ref  # away from the obstacle
+            c_n, u_n = float(c @ n), float(u @ n)
+            c_t, u_t = c - c_n * n, u - u_n * n
+            # Into the touched obstacle: its stiffness over the displacement.
+            # Speeding up into it adds an impact as well (the arm is stopped rigidly).
+            push = k * max(0.0, -(c_n + u_n)) + b * max(0.0, -u_n / self.dt_s)
+            held = k * max(0.0, -c_n)
+            normal_ok = base + push <= self.guard_n or (u_n > 0.0 and base <= self.guard_n)
+            if not normal_ok or (push > held and base + push > self.guard_n):
+                predicted = base + push + k * float(np.linalg.norm(c_t + u_t))
+                return GuardVerdict(
+                    np.zeros(3), predicted,
+                    f"predicted |F| {predicted:.1f} N > {self.guard_n:.1f} N "
+                    f"({cfg.guard_fraction:g} x the {self.force_limit_n:g} N limit;"
+                    f" measured {self._f_ref:.1f} N, stiffness {k:.3g} N/m)",
+                )
+            budget = self.guard_n - base - push
+            v_n = u_n / self.dt_s * n
+            v_t = v - v_n
+        else:
+            c_t, u_t, v_n, v_t = c, u, np.zeros(3), v
+            budget = self.guard_n - base
+        # Sideways (or anywhere, in free space) an obstacle may be met: its
+        # stiffness over the committed and new displacement plus the impact of
+        # the speed, k |c_t + s u_t| + b s |v_t| <= budget (triangle bound).
+        ct, ut, vt = (float(np.linalg.norm(x)) for x in (c_t, u_t, v_t))
+        need = k * ut + b * vt
+        room = budget - k * ct
+        s = 1.0 if need <= room else (max(0.0, room) / need if need > 0.0 else 0.0)
+        s = min(1.0, s)
+        predicted = self.guard_n - budget + k * ct + s * need
+        self.peak_predicted_n = max(self.peak_predicted_n, predicted)
+        self._growth_bound = predicted - base
+        return GuardVerdict(v_n + s * v_t, predicted)
