@@ -139,9 +139,10 @@ def _fake_result(n: int = 50) -> RunResult:
 def test_trace_round_trip(tmp_path: Path) -> None:
     result = _fake_result()
     path = tmp_path / "trace.jsonl"
-    assert write_trace(path, result.trace) == len(result.trace)
+    assert write_trace(path, result.trace, run_id="r1") == len(result.trace)
     lines = path.read_text().splitlines()
-    assert len(lines) == len(result.trace)
+    assert len(lines) == len(result.trace) + 1
+    assert json.loads(lines[-1]) == {"end": {"ticks": len(result.trace), "run_id": "r1"}}
     first = json.loads(lines[0])
     assert set(first) == {"t_s", "p_TTool_T", "F_Tool_T", "commands", "qualitative",
                           "process", "states"}
@@ -153,6 +154,10 @@ def test_trace_round_trip(tmp_path: Path) -> None:
     (tmp_path / "bad.jsonl").write_text(lines[0] + "\n{\"t_s\": 1}\n")
     with pytest.raises(InputError, match="bad.jsonl:2"):
         list(read_trace(tmp_path / "bad.jsonl"))
+    # A trace cut short (no end line) is refused, however cleanly its lines parse.
+    (tmp_path / "cut.jsonl").write_text("\n".join(lines[:-1]) + "\n")
+    with pytest.raises(InputError, match="incomplete trace"):
+        list(read_trace(tmp_path / "cut.jsonl"))
 
 
 def test_plot_png(tmp_path: Path) -> None:

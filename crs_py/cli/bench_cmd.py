@@ -19,10 +19,10 @@ Options of the default variant go after ``bench`` or after ``bench crs``.
 from __future__ import annotations
 
 import argparse
-import json
 import platform
 from typing import Any, Callable
 
+from crs_py.cli.jsonout import emit
 from crs_py.scenario import Scenario
 
 
@@ -106,7 +106,7 @@ def run_crs(args: argparse.Namespace) -> int:
     report: dict[str, Any] = {"bench": "crs", "physics_hz": scenario.physics_hz,
                               "seed": scenario.seed, "machine": _machine(), **d}
     if args.json:
-        print(json.dumps(report))
+        emit(args, report)
         return 0
     met = d["goals_met"]
     print(f"crs bench crs: {d['task']} (fsa {d['variant']}), {d['ticks']} ticks "
@@ -150,7 +150,7 @@ def run_sim(args: argparse.Namespace) -> int:
         **{name: rate.to_dict() for name, rate in rates.items()},
     }
     if args.json:
-        print(json.dumps(report))
+        emit(args, report)
         return 0
     print(f"crs bench sim: {args.ticks} control ticks per situation at "
           f"{scenario.control_hz:g} Hz control, {scenario.physics_hz:g} Hz physics "

@@ -11,13 +11,13 @@ error or an unknown NAME exits with status 2.
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 from typing import Any
 
 from crs_py import fsa_render
 from crs_py.cli._intermixed import IntermixedParser
+from crs_py.cli.jsonout import emit
 from crs_py.errors import ParameterError
 from crs_py.session import Session
 
@@ -69,7 +69,7 @@ def run_stats(args: argparse.Namespace) -> int:
     """``crs fsa stats``: print the summary; exit 0."""
     fsa = _load(args)
     if args.json:
-        print(json.dumps(fsa_render.stats(fsa)))
+        emit(args, fsa_render.stats(fsa))
     else:
         sys.stdout.write(fsa_render.stats_text(fsa))
     return 0

@@ -10,12 +10,12 @@ exits with status 2.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 from pathlib import Path
 from typing import Any, Mapping
 
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli.jsonout import emit
 from crs_py.session import Session
 
 
@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     with Session(args.files) as session:
         tree = session.reduce(args.task)
     if args.json:
-        print(json.dumps(tree, indent=2))
+        emit(args, tree, indent=2)
     else:
         print(format_tree(tree, os.getcwd()), end="")
     return 0

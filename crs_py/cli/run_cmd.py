@@ -4,7 +4,7 @@ Usage::
 
     crs run TASK [FILES...] [--controller crs|scripted] [--fsa new|legacy]
         [--set key=value ...] [--scenario FILE] [--seed N] [--time-limit S]
-        [--json] [--out DIR] [--gui]
+        [--json] [--out DIR [--force]] [--gui]
 
 The default controller ``crs`` reduces TASK against the skill base (plus the
 user's FILES) and runs it with the CRS scheduler; it prints the reduction
@@ -15,13 +15,16 @@ The scenario is built from the defaults (:class:`crs_py.scenario.Scenario`),
 then the ``--scenario`` file, then each ``--set`` in order, then ``--seed``.
 ``--json`` prints one JSON object (the run summary plus task, controller and
 scenario); otherwise a readable summary. ``--out DIR`` writes ``trace.jsonl``,
-``plot.png``, ``final.png``, ``run.gif``, ``summary.json`` and ``scenario.toml``.
-Exit status: 0 the task succeeded, 1 it ran and failed, 2 bad input.
+``plot.png``, ``final.png``, ``run.gif``, ``scenario.toml`` and, last,
+``summary.json``, each atomically (see :mod:`crs_py.tracefile`); a folder that
+holds another run's files is refused unless ``--force`` (which removes them
+first). Exit status: 0 the task succeeded, 1 it ran and failed, 2 bad input.
 """
 
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import math
 import os
@@ -30,6 +33,7 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli.jsonout import emit
 from crs_py.errors import InputError
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult, TickRecord
@@ -115,7 +119,10 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         metavar="S", help="simulated time limit of the whole task, s (default 30)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--out", metavar="DIR",
-                        help="write trace.jsonl, plot.png, final.png, run.gif there")
+                        help="write trace.jsonl, plot.png, final.png, run.gif, "
+                             "scenario.toml, summary.json there")
+    parser.add_argument("--force", action="store_true",
+                        help="with --out: replace another run's files in DIR")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
     parser.set_defaults(func=run)
 
@@ -146,8 +153,10 @@ def run(args: argparse.Namespace) -> int:
         if not display_available():
             raise InputError("--gui needs a display, and DISPLAY is not set "
                              "(run without --gui, or use --out DIR for pictures)")
+    if args.force and not args.out:
+        raise InputError("--force needs --out DIR")
     scenario = build_scenario(args)
-    out_dir = _prepare_out(args.out) if args.out else None
+    out_dir = _prepare_out(args.out, args.force) if args.out else None
     controller = CONTROLLERS[args.controller]
 
     observer: _FinalFrameObserver | None = None
@@ -167,10 +176,10 @@ def run(args: argparse.Namespace) -> int:
     if out_dir is not None and observer is not None:
         _write_artefacts(out_dir, scenario, result, report, observer)
     if args.json:
-        print(json.dumps(report, sort_keys=False))
+        emit(args, report)
     else:
         print(_readable(report, out_dir))
-    sys.stdout.flush()
+        sys.stdout.flush()
     return 0 if result.success else 1
 
 
@@ -228,12 +237,15 @@ class _FinalFrameObserver:
             frames.append(final_small)
 
 
-def _prepare_out(path: str) -> Path:
-    """Create the output directory (parents too).
+def _prepare_out(path: str, force: bool) -> Path:
+    """Create the output directory (parents too); with ``force``, remove another run's files.
 
     Raises:
-        InputError: it exists as a file or cannot be created.
+        InputError: it exists as a file, cannot be created, or holds another
+            run's files and ``force`` is not set.
     """
+    from crs_py.tracefile import ARTEFACTS
+
     out = Path(path)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -241,28 +253,54 @@ def _prepare_out(path: str) -> Path:
         raise InputError(f"--out {path}: not a directory") from None
     except OSError as exc:
         raise InputError(f"--out {path}: cannot create directory: {exc.strerror or exc}") from None
+    # summary.json first: a folder whose old files are half removed never reads as a run.
+    present = [name for name in ("summary.json", *ARTEFACTS[:-1]) if (out / name).exists()]
+    if present and not force:
+        raise InputError(f"--out {path}: holds another run's files ({', '.join(present)});"
+                         " use --force to replace them, or another folder")
+    for name in present:
+        try:
+            (out / name).unlink()
+        except OSError as exc:
+            raise InputError(f"--out {path}: cannot remove {name}: {exc.strerror or exc}") from None
     return out
 
 
 def _write_artefacts(out: Path, scenario: Scenario, result: RunResult,
                      report: dict[str, Any], observer: _FinalFrameObserver) -> None:
-    """Write every ``--out`` file."""
+    """Write every ``--out`` file, each atomically; ``summary.json`` last, naming them all.
+
+    The run id is a digest of the report (the same inputs and result give the
+    same id); the trace's end line carries it too.
+    """
     from crs_py.plot import plot_run
-    from crs_py.tracefile import write_trace
+    from crs_py.tracefile import atomic_path, write_trace
     from crs_sim.render import save_gif, save_png
 
-    write_trace(out / "trace.jsonl", result.trace)
-    (out / "summary.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
-    (out / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
+    run_id = hashlib.sha256(json.dumps(report, sort_keys=True).encode()).hexdigest()[:16]
+    written = ["trace.jsonl"]
+    write_trace(out / "trace.jsonl", result.trace, run_id=run_id)
+    with atomic_path(out / "scenario.toml") as tmp:
+        tmp.write_text(scenario.to_toml(), encoding="utf-8")
+    written.append("scenario.toml")
     if result.trace:
-        plot_run(result, out / "plot.png", force_limit_n=scenario.force_limit_n)
+        with atomic_path(out / "plot.png") as tmp:
+            plot_run(result, tmp, force_limit_n=scenario.force_limit_n)
+        written.append("plot.png")
     final = observer.final_frame(FINAL_SIZE)
     if final is not None:
-        save_png(final, out / "final.png")
+        with atomic_path(out / "final.png") as tmp:
+            save_png(final, tmp)
+        written.append("final.png")
         observer.finish(_shrink(final, GIF_SIZE))
     frames = observer.recorder.frames
     if frames:
-        save_gif(frames, out / "run.gif", observer.recorder.frame_ms(scenario.control_hz))
+        with atomic_path(out / "run.gif") as tmp:
+            save_gif(frames, tmp, observer.recorder.frame_ms(scenario.control_hz))
+        written.append("run.gif")
+    summary = {**report, "run_id": run_id, "artefacts": written + ["summary.json"]}
+    with atomic_path(out / "summary.json") as tmp:
+        tmp.write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
 
 
 def _shrink(rgb: Any, size: tuple[int, int]) -> Any:
@@ -273,13 +311,20 @@ def _shrink(rgb: Any, size: tuple[int, int]) -> Any:
     return np.asarray(Image.fromarray(rgb, mode="RGB").resize(size, Image.Resampling.LANCZOS))
 
 
+def _num(value: Any) -> str:
+    """A force for the readable summary ('?' when unknown)."""
+    return "?" if value is None else f"{float(value):.2f}"
+
+
 def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
     """The human summary of a run."""
     lines = [
         f"{report['task']} ({report['controller']} controller): "
         f"{'SUCCESS' if report['success'] else 'FAILED'} ({report['reason']})",
         f"  simulated time  {report['sim_time_s']:.3f} s",
-        f"  peak force      {report['peak_force_n']:.2f} N",
+        f"  peak force      {report['peak_force_n']:.2f} N measured, "
+        f"{_num(report.get('peak_true_force_n'))} N true (limit "
+        f"{report['scenario']['force_limit_n']:g} N)",
         f"  insertion depth {report['insertion_depth_mm']:.3f} mm",
     ]
     steps = report.get("steps") or []
@@ -289,5 +334,6 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
             final = f" -> {s['final']}" if s.get("final") else ""
             lines.append(f"    {s['t_start_s']:7.3f}-{s['t_end_s']:7.3f} s  {s['process']}{final}")
     if out_dir is not None:
-        lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, plot.png, final.png, run.gif)")
+        lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, plot.png, final.png, run.gif,"
+                     " scenario.toml, summary.json)")
     return "\n".join(lines)
