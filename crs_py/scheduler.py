@@ -32,10 +32,17 @@ from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
-from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
+from crs_py.errors import (
+    CrsError,
+    InputError,
+    ParameterError,
+    SafetyStop,
+    SensorFault,
+    UnreachablePoseError,
+)
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
-from crs_py.sensor import SensorReading
+from crs_py.sensor import SensorReading, Tare
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 
@@ -61,6 +68,11 @@ class SchedulerConfig:
             default and a ``time_limit/2`` declaration of the skill files; a
             skill name limits the whole skill.
         task_time_limit_s: Time limit of the whole task.
+        tare_ticks: Control ticks the Sensor is tared for at rest before the
+            task (bias and noise; 0: no tare, fixed thresholds).
+        threshold_sigma: Every force level's lower bound is raised to at least
+            this many noise standard deviations of the tare (keeping its
+            width), so noise does not read as contact; 0 keeps the levels.
     """
 
     position_speed_m_s: Mapping[str, float] = field(
@@ -72,7 +84,13 @@ class SchedulerConfig:
     default_skill_time_limit_s: float = 20.0
     time_limits_s: Mapping[str, float] = field(default_factory=dict)
     task_time_limit_s: float = 30.0
+    tare_ticks: int = 50
+    threshold_sigma: float = 4.0
 
+
+#: The knowledge base's force levels (``[lo, hi]`` in N each).
+FORCE_LEVELS: tuple[str, ...] = (
+    "contact_force_n", "pressing_force_n", "butting_force_n", "seating_force_n")
 
 #: Events whose last argument is the Final state of the stage that ended.
 _FINAL_EVENTS = ("switch", "stage_end", "adjust", "adjusted", "fail")
@@ -156,6 +174,8 @@ class Scheduler:
         self.steps: list[Step] = []
         self.events: list[tuple[float, str]] = []
         self.peak_force_n = 0.0
+        #: The Sensor's tare of this run (None without one).
+        self.tare: Tare | None = None
         self._ranges: dict[str, tuple[float, float, float, float]] = {}
 
     # ----------------------------------------------------------------- run
@@ -174,11 +194,17 @@ class Scheduler:
             UnknownSkillError, ParameterError: The task is not in the skill base
                 or is malformed (bad input, before anything moves).
         """
-        handle = ExecHandle(self.session, task, self.variant)
+        self.session.reduce(task)  # bad input before anything happens in the cell
+        levels = self._tare(task)
         try:
-            reason = self._loop(handle)
+            handle = ExecHandle(self.session, task, self.variant)
+            try:
+                reason = self._loop(handle)
+            finally:
+                handle.close()
         finally:
-            handle.close()
+            for key, value in levels.items():  # the derived thresholds were this run's only
+                self.session.kb_set_param(key, value)
         world = self.cell.world
         # Ground truth, never belief: a task that ran an insert skill succeeds
         # only if the shaft is really at the bottom of the hole.
@@ -199,6 +225,52 @@ class Scheduler:
         )
 
     # ------------------------------------------------------------ internals
+
+    def _tare(self, task: str) -> dict[str, list[float]]:
+        """Tare the Sensor at rest; derive the contact thresholds from its noise.
+
+        The guard takes the noise (:meth:`crs_py.robot.Robot.set_noise`); each
+        force level's range ``[lo, hi]`` becomes ``[lo', hi + lo' - lo]`` with
+        ``lo' = max(lo, threshold_sigma * sigma)``. The derived ranges are
+        checked against the force limit like the scenario's.
+
+        Returns:
+            The force levels as they were before (to restore after the run).
+
+        Raises:
+            ParameterError: A derived range reaches the safety stop (too much
+                noise for the limit), naming ``noise_n``.
+        """
+        cfg = self.config
+        cell = self.cell
+        if cfg.tare_ticks <= 0:
+            return {}
+        tare = cell.sensor.tare(cfg.tare_ticks, cell.library.advance)
+        robot = cell.robot
+        robot.set_noise(tare.sigma_n, max(robot.contact_force_n, robot.guard.config.noise_z
+                                          * tare.sigma_n * 3.0 ** 0.5))
+        self.tare = tare
+        if cfg.threshold_sigma <= 0.0:
+            return {}
+        floor = cfg.threshold_sigma * tare.sigma_n
+        params = self.session.kb().get("params", {})
+        before: dict[str, list[float]] = {}
+        for key in FORCE_LEVELS:
+            lo, hi = (float(v) for v in params[key])
+            if floor > lo:
+                before[key] = [lo, hi]
+                self.session.kb_set_param(key, [floor, hi + floor - lo])
+        if before:
+            try:
+                cell.world.scenario.check_force_ranges(task_force_ranges(self.session, task))
+            except ParameterError as exc:
+                for key, value in before.items():
+                    self.session.kb_set_param(key, value)
+                raise ParameterError(
+                    "noise_n", f"the tare measured {tare.sigma_n:.2f} N of noise; the contact"
+                    f" thresholds it needs ({cfg.threshold_sigma:g} sigma) reach the safety stop:"
+                    f" {exc}") from None
+        return before
 
     def _apply_ranges(self, commands: Mapping[str, DirCommand]) -> None:
         """Give the Sensor the ranges of the directions the stage controls."""

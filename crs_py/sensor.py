@@ -10,6 +10,13 @@ Force convention (the contract with the automata): for direction D the force
 quantity is the contact reaction on the tool along +D; pressing the shaft down
 on part a's surface gives a positive force along d2.
 
+Taring (:meth:`Sensor.tare`): before a task, with the robot at rest in free
+space, the Sensor reads a number of ticks and estimates the sensor's bias (the
+median of the gravity-compensated readings, removed from every later reading)
+and its noise (the median absolute deviation, scaled to a standard deviation
+per force axis), as a real controller tares its wrist sensor; the median
+statistics ignore the odd spike and dropout.
+
 Dropouts: when the library gives no wrench, the reading is *flagged*
 (``valid=False``) and carries the last valid wrench and its qualitative values,
 so a scheduler can hold for that tick; after ``max_dropout_ticks`` consecutive
@@ -18,7 +25,7 @@ dropouts :class:`~crs_py.errors.SensorFault` is raised.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -94,6 +101,27 @@ class SensorReading:
         return float(np.linalg.norm(self.F_Tool_T[:3]))
 
 
+@dataclass(frozen=True)
+class Tare:
+    """What taring found.
+
+    Attributes:
+        bias_S: The wrench the sensor reads with no contact, after gravity
+            compensation, in S (N, N m); removed from every later reading.
+        sigma_n: Standard deviation of the force noise, the largest of the
+            three axes, N.
+        samples: Readings it used (dropouts are skipped).
+    """
+
+    bias_S: NDArray[np.float64]
+    sigma_n: float
+    samples: int
+
+
+#: MAD to standard deviation of a normal distribution.
+_MAD_TO_SIGMA = 1.4826
+
+
 class Sensor:
     """The Sensor process over one robot library.
 
@@ -121,6 +149,9 @@ class Sensor:
         #: ``_ranges`` parsed once for the per-tick loop: (key, axis, is_force, lo, hi).
         self._slots: tuple[tuple[str, int, bool, float, float], ...] = ()
         self._last_F: NDArray[np.float64] = np.zeros(6)
+        self._bias_S: NDArray[np.float64] = np.zeros(6)
+        #: The last tare, or None before any.
+        self.tare_result: Tare | None = None
         self._last_q: dict[str, str] = {}
         # The tool's centre of mass in S: both frames are fixed on the tool.
         self._p_SCom_S = (inverse(library.X_ToolS) @ np.append(library.p_ToolCom_Tool, 1.0))[:3]
@@ -147,6 +178,41 @@ class Sensor:
             direction, quantity = parse_key(key)
             slots.append((key, AXIS[direction], quantity == "force", lo, hi))
         self._slots = tuple(slots)
+
+    def tare(self, ticks: int, wait: Callable[[], None]) -> Tare:
+        """Estimate bias and noise at rest; later readings have the bias removed.
+
+        Args:
+            ticks: Readings to take (one per control period).
+            wait: Lets one control period pass (the robot holding still), e.g.
+                the library's ``advance``.
+
+        Returns:
+            The estimate (also kept as :attr:`tare_result`).
+
+        Raises:
+            ParameterError: ``ticks`` < 5.
+            SensorFault: Fewer than 5 readings came (all dropouts).
+        """
+        if ticks < 5:
+            raise ParameterError("tare_ticks", f"must be >= 5, got {ticks}")
+        lib = self._lib
+        rows: list[NDArray[np.float64]] = []
+        for _ in range(ticks):
+            X_BTool = lib.read_tool_pose()
+            raw = lib.read_wrench()
+            if raw is not None and np.all(np.isfinite(raw)):
+                rows.append(np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool))
+            wait()
+        if len(rows) < 5:
+            raise SensorFault(f"taring got {len(rows)} readings in {ticks} ticks")
+        data = np.array(rows)
+        bias = np.median(data, axis=0)
+        mad = np.median(np.abs(data[:, :3] - bias[:3]), axis=0)
+        result = Tare(bias, float(np.max(mad) * _MAD_TO_SIGMA), len(rows))
+        self._bias_S = bias
+        self.tare_result = result
+        return result
 
     def gravity_wrench_S(self, X_BTool: NDArray[np.float64]) -> NDArray[np.float64]:
         """The tool's weight as a wrench at the sensor, in S's axes (N, N m)."""
@@ -187,7 +253,7 @@ class Sensor:
             if not np.all(np.isfinite(raw)):
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
-            F_S = np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool)
+            F_S = np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool) - self._bias_S
             F_T_about_S = rotate_wrench((X_TTool @ lib.X_ToolS)[:3, :3], F_S)
             p_STool_T = -X_TTool[:3, :3] @ lib.X_ToolS[:3, 3]
             F_T = shift_wrench(F_T_about_S, p_STool_T)
