@@ -314,9 +314,12 @@ class ForceGuard:
             c_t, u_t, v_n, v_t = c, u, np.zeros(3), v
             budget = self.guard_n - base
         # Sideways (or anywhere, in free space) an obstacle may be met: its
-        # stiffness over the committed and new displacement plus the impact of
-        # the speed, k |c_t + s u_t| + b s |v_t| <= budget (triangle bound).
+        # stiffness over the blind and new displacement plus the impact of the
+        # speed, k (|c_t| + s |u_t|) + b s |v_t| <= budget (triangle bound).
         ct, ut, vt = (float(np.linalg.norm(x)) for x in (c_t, u_t, v_t))
+        # The impact coefficient was measured with the arm's lag in it: only
+        # motion committed beyond the lag window (blind ticks) adds stiffness.
+        ct = max(0.0, ct - cfg.lag_ticks * ut)
         need = k * ut + b * vt
         room = budget - k * ct
         s = 1.0 if need <= room else (max(0.0, room) / need if need > 0.0 else 0.0)

@@ -90,7 +90,9 @@ def test_force_mode_up_moves_toward_the_obstacle_slower_near_the_range() -> None
 
 def test_uncommanded_directions_comply_to_zero_force_with_a_deadband() -> None:
     robot, _ = _robot()
-    st = robot.command({}, _reading((3.0, -0.5, -2.0)))
+    # A force out of nowhere is believed once it persists (the guard's spike screen).
+    for _ in range(robot.guard.config.confirm_ticks):
+        st = robot.command({}, _reading((3.0, -0.5, -2.0)))
     assert st.v_T[0] > 0.0  # pushed along +x: gives way along +x
     assert st.v_T[1] == 0.0  # inside the deadband
     assert st.v_T[2] < 0.0
@@ -98,25 +100,62 @@ def test_uncommanded_directions_comply_to_zero_force_with_a_deadband() -> None:
     assert np.allclose(st.v_T, 0.0)  # no reading: hold
 
 
-def test_one_spike_does_not_stop_a_climb_does() -> None:
+def test_a_lone_spike_is_refused_as_a_dropout_a_confirmed_force_stops() -> None:
     robot, _ = _robot()
-    robot.command({}, _reading((0.0, 0.0, 2.0)))
-    robot.command({}, _reading((0.0, 0.0, 36.0)))  # a lone spike from 2 N
-    robot.command({}, _reading((0.0, 0.0, 2.0)))
-    robot.command({}, _reading((0.0, 0.0, 25.0)))
+    robot.command({}, _reading((0.0, 0.0, 0.0)))
+    spike = robot.screen(_reading((0.0, 0.0, 36.0)))  # no motion can explain 36 N
+    assert not spike.valid
+    st = robot.command({}, spike)
+    assert np.allclose(st.v_T, 0.0)  # held, not stopped
+    assert robot.screen(_reading((0.0, 0.0, 0.3))).valid
+    robot.command({}, _reading((0.0, 0.0, 0.3)))
+    # The same high force five ticks in a row: believed, above the guard: stop.
     p_before = robot.p_cmd_T.copy()
     with pytest.raises(SafetyStop) as info:
-        robot.command({}, _reading((0.0, 0.0, 33.0)))  # climbed from 25 N
+        for _ in range(robot.guard.config.confirm_ticks):
+            robot.command({"d2": {"mode": "position", "output": "down", "speed": 0.001}},
+                          _reading((0.0, 0.0, 33.0)))
     assert info.value.reason == "force_limit"
-    assert robot.p_cmd_T[2] > p_before[2]  # backed off along the force
+    assert "predicted" in str(info.value)
+    assert robot.p_cmd_T[2] > p_before[2] - 1e-9  # backed off (up the way it came), never pushed
     with pytest.raises(SafetyStop):  # latched
         robot.command({}, _reading())
     robot.clear_stop()
     robot.command({}, _reading())
 
 
+def test_guard_stops_before_the_predicted_force_passes_the_guard() -> None:
+    """A climb the motion explains: the stop comes while the measured force is still below 0.8 x limit."""
+    robot, _ = _robot()
+    force = 0.0
+    with pytest.raises(SafetyStop) as info:
+        for _ in range(400):
+            robot.command({"d2": {"mode": "position", "output": "down", "speed": 0.0025}},
+                          _reading((0.0, 0.0, force)))
+            force += 0.5  # a stiff contact under a steady push
+    assert info.value.reason == "force_limit"
+    assert force - 0.5 < robot.stop_force_n
+
+
+def test_free_space_speed_is_governed_by_the_limit() -> None:
+    """At a low limit, an impact at full speed could pass it: the guard slows the motion."""
+    X_WT = make_pose((0.3, 0.0, 0.1), rpy_to_matrix(0.0, 0.5, 0.0))
+    lib = FakeLibrary(X_WT @ translation((0.01, 0.0, 0.005)))
+    slow = Robot(lib, TaskFrames(np.eye(4), X_WT), force_limit_n=5.0)
+    fast = Robot(lib, TaskFrames(np.eye(4), X_WT), force_limit_n=40.0)
+    cmd = {"d2": {"mode": "position", "output": "down", "speed": 0.01}}
+    v_slow = [slow.command(cmd, _reading()).v_T[2] for _ in range(10)][-1]
+    v_fast = [fast.command(cmd, _reading()).v_T[2] for _ in range(10)][-1]
+    assert v_fast == pytest.approx(-0.01)
+    assert -0.01 < v_slow < 0.0
+    g = slow.guard
+    assert g.config.impact_n_s_m * abs(v_slow) < g.guard_n  # an impact at that speed stays under
+
+
 def test_contact_caps_the_speed_into_the_obstacle() -> None:
     robot, _ = _robot()
+    for _ in range(robot.guard.config.confirm_ticks):  # a force out of nowhere: confirmed first
+        robot.command({}, _reading((0.0, 0.0, 3.0)))
     st = robot.command({"d2": {"mode": "position", "output": "down", "speed": 0.02}}, _reading((0.0, 0.0, 3.0)))
     assert st.v_T[2] == pytest.approx(-robot.contact_speed)
     st = robot.command({"d2": {"mode": "position", "output": "up", "speed": 0.02}}, _reading((0.0, 0.0, 3.0)))

@@ -45,8 +45,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     ``{"error": {"type", "message"}, "exit": N}`` when it ended without one,
     an interrupt (exit 130) included. SIGINT is held off while stdout is
     being switched and while the object is written, and ignored once the
-    status is decided (a Ctrl-C while the interpreter shuts down must not
-    print a traceback over the result).
+    status is decided when run as the ``crs`` program (``argv`` None: a
+    Ctrl-C while the interpreter shuts down must not print a traceback over
+    the result).
     """
     args_list = list(sys.argv[1:] if argv is None else argv)
     _mask_sigint(True)
@@ -63,8 +64,8 @@ def main(argv: Sequence[str] | None = None) -> int:
                 channel.emit(error or {"exit": status})
         return status
     finally:
-        if threading.current_thread() is threading.main_thread():
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        if argv is None and threading.current_thread() is threading.main_thread():
+            signal.signal(signal.SIGINT, signal.SIG_IGN)  # the process is about to exit
         _mask_sigint(False)
 
 
