@@ -156,6 +156,8 @@ class ForceGuard:
         self._contact_hist: deque[tuple[Vec, Vec]] = deque(maxlen=8)
         #: The force growth over the reference the last prediction allowed, N.
         self._growth_bound = 0.0
+        #: The commanded position when the current contact was first seen.
+        self._contact_anchor: Vec | None = None
 
     # ------------------------------------------------------------- noise, reset
 
@@ -193,9 +195,15 @@ class ForceGuard:
         """The force the noise may hide, N (``noise_z`` sigma per axis, as a magnitude)."""
         return self.config.noise_z * self.sigma_n * math.sqrt(3.0)
 
+    def _contact_level(self) -> float:
+        """Force magnitude above which a believed reading is a contact, N."""
+        return max(self.contact_force_n, self.noise_band_n)
+
     def reset(self) -> None:
         """Forget the reference reading (after a stop is cleared)."""
         self._p_anchor = None
+        self._contact_anchor = None
+        self._f_ref = 0.0
         self._refused.clear()
         self._contact_hist.clear()
 
@@ -252,9 +260,16 @@ class ForceGuard:
         """Take F as the reference force, measured at the oldest kept command."""
         anchor = self._history_anchor()
         self._growth_bound = 0.0
+        was_touching = self._f_ref > self._contact_level()
         self._F_ref = F.copy()
         self._f_ref = float(np.linalg.norm(F))
         self._p_anchor = anchor.copy() if anchor is not None else None
+        if self._f_ref <= self._contact_level():
+            self._contact_anchor = None
+        elif not was_touching and self._p_hist:
+            # The first reading in contact already shows the impact of the motion
+            # committed before it: push is counted from where the tool is commanded now.
+            self._contact_anchor = self._p_hist[-1].copy()
         self._measure_stiffness(F, anchor)
 
     def _measure_stiffness(self, F: Vec, p: Vec | None) -> None:
@@ -289,10 +304,12 @@ class ForceGuard:
         c = p - anchor  # committed since the reference reading
         u = v * self.dt_s  # this tick's step
         base = self._f_ref + self.noise_band_n
-        in_contact = self._f_ref > max(self.contact_force_n, self.noise_band_n)
+        in_contact = self._f_ref > self._contact_level()
         if in_contact:
             n = self._F_ref / self._f_ref  # away from the obstacle
             c_n, u_n = float(c @ n), float(u @ n)
+            if self._contact_anchor is not None:
+                c_n = max(c_n, float((p - self._contact_anchor) @ n))
             c_t, u_t = c - c_n * n, u - u_n * n
             # Into the touched obstacle: its stiffness over the displacement.
             # Speeding up into it adds an impact as well (the arm is stopped rigidly).
