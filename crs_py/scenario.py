@@ -106,7 +106,7 @@ PARAMETERS: dict[str, ParamSpec] = {
         "lateral friction coefficient of the contacts"),
     "force_limit_n": ParamSpec(
         "float", "N", "> 0", _positive,
-        "hard force limit; the robot stops above it"),
+        "hard limit on the true contact force; the force guard stops before it"),
     "control_hz": ParamSpec(
         "float", "Hz", "> 0", _positive,
         "control rate"),

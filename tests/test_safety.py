@@ -121,3 +121,14 @@ def test_peg_in_hole_succeeds_at_1_n_noise(seed: int) -> None:
         assert result.success, result.reason
         # The derived thresholds were this run's only: the knowledge base is as before.
         assert session.kb()["params"]["contact_force_n"] == [1.0, 5.0]
+
+
+def test_docs_running_example_of_a_refused_limit(capfd: pytest.CaptureFixture[str]) -> None:
+    """The example in docs/running.md, run as it stands: its command and the error it shows."""
+    from crs_py import cli
+
+    lines = (REPO / "docs" / "running.md").read_text(encoding="utf-8").splitlines()
+    at = next(i for i, ln in enumerate(lines) if ln.strip() == "crs run peg_in_hole --set force_limit_n=10")
+    expected = lines[at + 1].strip()
+    assert cli.main(lines[at].split()[1:]) == 2
+    assert capfd.readouterr().err.strip().splitlines()[-1] == expected
