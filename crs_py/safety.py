@@ -308,9 +308,9 @@ class ForceGuard:
         if in_contact:
             n = self._F_ref / self._f_ref  # away from the obstacle
             c_n, u_n = float(c @ n), float(u @ n)
+            c_t, u_t = c - c_n * n, u - u_n * n
             if self._contact_anchor is not None:
                 c_n = max(c_n, float((p - self._contact_anchor) @ n))
-            c_t, u_t = c - c_n * n, u - u_n * n
             # Into the touched obstacle: its stiffness over the displacement.
             # Speeding up into it adds an impact as well (the arm is stopped rigidly).
             push = k * max(0.0, -(c_n + u_n)) + b * max(0.0, -u_n / self.dt_s)

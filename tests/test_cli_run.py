@@ -109,7 +109,10 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
     assert proc.returncode in (0, 1), proc.stderr
     assert "peg_in_hole" in proc.stdout and "peak force" in proc.stdout
     lines = (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()
-    ticks = [json.loads(line) for line in lines]
+    ticks = [json.loads(line) for line in lines[:-1]]
+    # The last line marks the trace complete, with the run id its summary names.
+    end = json.loads(lines[-1])["end"]
+    assert end["ticks"] == len(ticks)
     assert len(ticks) >= 0.9 * 1.5 * 250  # one line per control tick
     times = [t["t_s"] for t in ticks]
     assert times == sorted(times) and times[0] > 0
@@ -117,6 +120,7 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
         assert key in ticks[0]
     assert len(ticks[0]["p_TTool_T"]) == 3 and len(ticks[0]["F_Tool_T"]) == 6
     summary = json.loads((out / "summary.json").read_text())
+    assert summary["run_id"] == end["run_id"] and "trace.jsonl" in summary["artefacts"]
     assert summary["sim_time_s"] == pytest.approx(times[-1], abs=0.01)
     with Image.open(out / "plot.png") as im:
         assert im.format == "PNG" and im.size[0] >= 400
