@@ -45,9 +45,10 @@ def _talky(tmp_path: Path) -> str:
 
 Check = Callable[[dict[str, Any]], bool]
 
-#: (command line, exit status, what the object must say); ``TALKY`` is the talkative skill file.
+#: (command line, exit status (-1: 0 or 1), what the object must say); ``TALKY`` is the
+#: talkative skill file.
 CASES: list[tuple[list[str], int, Check]] = [
-    (["run", "touch(d2)", "TALKY", "--json"], 0, lambda o: o["success"] is True),
+    (["run", "touch(d2)", "TALKY", "--trust", "--json"], 0, lambda o: o["success"] is True),
     (["run", "ram", RAM, "--json"], 1,
      lambda o: o["success"] is False and o["reason"] == "force_limit"),
     (["run", "peg_in_hole", "--json", "--set", "force_limit_n=10"], 2,
@@ -60,13 +61,16 @@ CASES: list[tuple[list[str], int, Check]] = [
      lambda o: "clearance_mm" in o["error"]["message"]),
     (["run", "peg_in_hole", "--json", "--bogus"], 2, lambda o: o["error"]["type"] == "usage"),
     (["run", "--help", "--json"], 0, lambda o: "usage" in o["help"]),
-    (["reduce", "peg_in_hole", "TALKY", "--json"], 0, lambda o: o["process"] == "peg_in_hole"),
+    (["reduce", "peg_in_hole", "TALKY", "--trust", "--json"], 0,
+     lambda o: o["process"] == "peg_in_hole"),
     (["reduce", "peg_in_slot", "--json"], 2, lambda o: "peg_in_slot" in o["error"]["message"]),
     (["reduce", "--json"], 2, lambda o: o["error"]["type"] == "usage"),
     (["fsa", "stats", "approach_to", "--json"], 0, lambda o: o["states"] == 10),
     (["fsa", "stats", "no_such_primitive", "--json"], 2,
      lambda o: "no_such_primitive" in o["error"]["message"]),
     (["bench", "sim", "--ticks", "10", "--json"], 0, lambda o: o["bench"] == "sim"),
+    (["check", "--json"], -1, lambda o: o["ok"] is (o["exit"] == 0)),  # 0 or 1: its findings
+    (["check", "no_such_file.pl", "--json"], 2, lambda o: "no_such_file" in o["error"]["message"]),
     (["bench", "--set", "bogus=1", "--json"], 2, lambda o: "bogus" in o["error"]["message"]),
     (["bench", "--ticks", "x", "--json"], 2, lambda o: o["error"]["type"] == "usage"),
 ]
@@ -77,9 +81,13 @@ def test_every_exit_path_prints_one_object(argv: list[str], status: int, check: 
                                            tmp_path: Path, capfd: pytest.CaptureFixture[str]
                                            ) -> None:
     argv = [_talky(tmp_path) if a == "TALKY" else a for a in argv]
-    assert cli.main(argv) == status
+    got = cli.main(argv)
     out, err = capfd.readouterr()
     obj = one_object(out)
+    if status == -1:  # either verdict; the object must state the status returned
+        assert got in (0, 1) and obj["exit"] == got
+        status = got
+    assert got == status, (out, err)
     assert check(obj), obj
     if "error" in obj:
         assert obj["exit"] == status

@@ -17,13 +17,13 @@ at its line and checks the rest of the file without that term.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import tempfile
 from pathlib import Path
 from typing import Any
 
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli.jsonout import emit
 from crs_py.errors import CrsError, InputError, SkillFileError
 from crs_py.session import VARIANTS, Session
 
@@ -62,14 +62,14 @@ def run(args: argparse.Namespace) -> int:
         error: dict[str, Any] = {"type": type(exc).__name__, "message": str(exc)}
         if isinstance(exc, SkillFileError):
             error.update(file=exc.file, line=exc.line)
-        print(json.dumps({"error": error, "exit": code}))
+        emit(args, {"error": error, "exit": code})
         return code
     status = 1 if findings else 0
     if args.json:
-        print(json.dumps({
+        emit(args, {
             "ok": not findings, "variants": variants, "model": args.model,
             "checked": checked, "findings": findings, "exit": status,
-        }, indent=2))
+        }, indent=2)
     else:
         print(format_findings(findings, os.getcwd()), end="")
         verdict = "all properties hold" if not findings else f"{len(findings)} finding(s)"
