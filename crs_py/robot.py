@@ -267,6 +267,7 @@ class Robot:
         self.guard = ForceGuard(self.force_limit_n, library.dt_s,
                                 contact_force_n=self.contact_force_n, config=cfg)
         self._screened: tuple[SensorReading, SensorReading] | None = None
+        self._held = False
 
     def clear_stop(self) -> None:
         """Release a latched safety stop."""
@@ -288,14 +289,16 @@ class Robot:
 
         Call at most once per tick, with the tick's fresh reading; pass the
         returned reading to :meth:`command` (which screens a reading it has
-        not seen itself). A refused reading comes back with ``valid=False``
-        (its wrench and qualitative values are kept for the trace).
+        not seen itself). A reading held for confirmation comes back with
+        ``valid=False`` (its wrench and qualitative values are kept for the
+        trace) and the robot holds still that tick.
         """
         if self._screened is not None and reading is self._screened[1]:
             return reading
         ok = self.guard.screen(reading.F_Tool_T[:3], reading.valid, self.p_cmd_T)
         out = reading if ok == reading.valid else dataclasses.replace(reading, valid=False)
         self._screened = (reading, out)
+        self._held = ok != reading.valid
         return out
 
     def cap_push(self, v_T: Mat, F_T: Mat) -> Mat:
@@ -391,6 +394,7 @@ class Robot:
         if self._screened is None or reading is not self._screened[1]:
             reading = self.screen(reading)
         self._screened = None
+        held, self._held = self._held, False
         F = reading.F_Tool_T[:3]
         dt = self.library.dt_s
         v = np.zeros(3)
@@ -404,15 +408,18 @@ class Robot:
                 v[i] = self.axis_speed(cmd, float(F[i]))
         if reading.valid:
             v = self.cap_push(v, F)
+        if held:
+            v = np.zeros(3)  # a reading held for confirmation: hold still until it is
         verdict = self.guard.govern(v, self.p_cmd_T)
         if verdict.stop:
             n = self.guard.backoff_direction(self.p_cmd_T)
-            self.p_cmd_T = self.p_cmd_T + n * self.guard.config.backoff_m
+            back = self.guard.backoff_distance_m()
+            self.p_cmd_T = self.p_cmd_T + n * back
             self._move()
             self.stopped = "force_limit"
             raise SafetyStop(
                 "force_limit",
-                f"{verdict.stop}; backed off {self.guard.config.backoff_m * 1e3:g} mm",
+                f"{verdict.stop}; backed off {back * 1e3:.2f} mm",
             )
         v = verdict.v_T
         p_new = self.p_cmd_T + v * dt

@@ -3,12 +3,12 @@
 The Robot process asks the guard twice a tick (:class:`ForceGuard`):
 
 1. :meth:`ForceGuard.screen` with the tick's sensor reading: is it a reading
-   the guard believes? A reading is refused (treated as a dropout, so every
-   force-driven direction holds) when its force jumped further from the last
-   believed one than the commanded motion in between can explain
-   (``stiffness * displacement`` plus the noise band): a spike. Three refused
-   readings in a row that agree with one another are believed (the force
-   really changed).
+   the guard believes? A force that changed from the last believed one by
+   more than the noise band is held for confirmation (the Robot holds still
+   that tick, the scheduler skips it): believed when the next reading agrees
+   and the commanded motion can explain the change (``stiffness *
+   displacement``), or after ``confirm_ticks`` agreeing readings when it
+   cannot. A spike lasts one tick and is never believed.
 2. :meth:`ForceGuard.govern` with the tool velocity the Robot wants to
    command: it *predicts* the contact force at the end of the next control
    period,
@@ -79,7 +79,8 @@ class GuardConfig:
             after which the force is believed to have changed.
         jump_slack_n: Extra force change a reading may show beyond the
             predicted one and the noise band before it is refused, N.
-        backoff_m: How far the Robot backs off on a stop, m.
+        backoff_m: The least distance the Robot backs off on a stop, m.
+        backoff_stiffness_n_m: The softest contact the back-off unloads, N/m.
     """
 
     guard_fraction: float = 0.8
@@ -88,9 +89,10 @@ class GuardConfig:
     impact_n_s_m: float = 1500.0
     lag_ticks: int = 2
     noise_z: float = 3.0
-    confirm_ticks: int = 5
+    confirm_ticks: int = 4
     jump_slack_n: float = 1.0
     backoff_m: float = 0.1e-3
+    backoff_stiffness_n_m: float = 5.0e4
 
 
 @dataclass
@@ -177,18 +179,21 @@ class ForceGuard:
     def backoff_direction(self, p_cmd_T: Vec) -> Vec:
         """Unit direction to back off along on a stop (zeros: hold where it is).
 
-        Along the believed contact force when the tool was moving into it;
-        otherwise (a force the motion cannot explain) back along the recent
-        commanded motion, the way the tool came, which was free.
+        Along the believed contact force (a believed force persisted, so it is
+        a contact, not a spike); with none, back the way the tool came.
         """
+        if self._f_ref > 0.0:
+            return self._F_ref / self._f_ref
         anchor = self._history_anchor()
         came = np.zeros(3) if anchor is None else np.asarray(p_cmd_T, dtype=float) - anchor
-        if self._f_ref > 0.0:
-            n = self._F_ref / self._f_ref
-            if float(came @ n) < 0.0:
-                return n
         moved = float(np.linalg.norm(came))
         return -came / moved if moved > 1e-9 else np.zeros(3)
+
+    def backoff_distance_m(self) -> float:
+        """How far to back off on a stop, m: enough to unload the believed force
+        through the softest contact (``backoff_stiffness_n_m``), at least ``backoff_m``, at most 1 mm."""
+        cfg = self.config
+        return float(min(1e-3, max(cfg.backoff_m, 1.2 * self._f_ref / cfg.backoff_stiffness_n_m)))
 
     @property
     def noise_band_n(self) -> float:
@@ -237,20 +242,22 @@ class ForceGuard:
             self._F_ref = np.zeros(3)
             self._f_ref = 0.0
             self._p_anchor = np.asarray(p_cmd_T, dtype=float).copy()
-        # Plausible: within what the last prediction allowed the force to grow
-        # (the committed motion since the reference, and an impact), plus noise.
-        moved = float(np.linalg.norm(np.asarray(p_cmd_T) - self._p_anchor))
-        growth = max(self._growth_bound, self.stiffness_n_m * moved)
-        allowed = growth + 2.0 * self.noise_band_n + cfg.jump_slack_n
-        if float(np.linalg.norm(F - self._F_ref)) <= allowed:
+        # A change within the noise is believed at once. A larger one the
+        # commanded motion can explain (within what the last prediction allowed)
+        # is believed when the next reading agrees (a spike lasts one tick); one
+        # it cannot explain, after ``confirm_ticks`` agreeing readings.
+        small = 2.0 * self.noise_band_n + cfg.jump_slack_n
+        jump = float(np.linalg.norm(F - self._F_ref))
+        if jump <= small:
             self._refused.clear()
             self._accept(F)
             return True
-        band = 2.0 * self.noise_band_n + cfg.jump_slack_n
-        if self._refused and float(np.linalg.norm(F - self._refused[-1])) > band:
+        moved = float(np.linalg.norm(np.asarray(p_cmd_T) - self._p_anchor))
+        explained = jump <= max(self._growth_bound, self.stiffness_n_m * moved) + small
+        if self._refused and float(np.linalg.norm(F - self._refused[-1])) > small:
             self._refused.clear()
         self._refused.append(F)
-        if len(self._refused) >= cfg.confirm_ticks:
+        if len(self._refused) >= (cfg.confirm_ticks - 1 if explained else cfg.confirm_ticks):
             self._refused.clear()
             self._accept(F)
             return True
