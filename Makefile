@@ -24,7 +24,7 @@ $(BIN)/crs: pyproject.toml
 	touch $(BIN)/crs
 
 demo: setup
-	$(BIN)/crs run peg_in_hole --out out/demo
+	$(BIN)/crs run peg_in_hole --out out/demo --force
 
 test: setup
 	$(BIN)/python -m pytest -q
