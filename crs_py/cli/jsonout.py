@@ -47,10 +47,18 @@ class JsonChannel:
             return self
         sys.stdout.flush()
         try:
-            self._saved_fd = os.dup(1)
-            os.dup2(2, 1)
-        except OSError:  # no real file descriptors (an embedding host): Python-level only
-            self._saved_fd = None
+            on_fd1 = sys.stdout.fileno() == 1
+        except (AttributeError, OSError, ValueError):
+            on_fd1 = False
+        # When Python's stdout is not file descriptor 1 (a host or a test replaced
+        # it), the object goes to that stream and only Python-level text moves.
+        self._saved_fd = None
+        if on_fd1:
+            try:
+                self._saved_fd = os.dup(1)
+                os.dup2(2, 1)
+            except OSError:  # no real file descriptors: Python-level only
+                self._saved_fd = None
         self._saved_stdout = sys.stdout
         sys.stdout = sys.stderr
         return self
