@@ -49,6 +49,7 @@ One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -256,6 +257,8 @@ class Robot:
         self._last_magnitude = 0.0
         self.contact_speed = float(contact_speed_m_s)
         self.stopped: str = ""
+        #: The last commands parsed: (limits, a copy of the commands, parsed).
+        self._parsed: tuple[tuple[float, float], dict[str, Any], dict[str, AxisCommand]] | None = None
 
     def clear_stop(self) -> None:
         """Release a latched safety stop."""
@@ -271,7 +274,8 @@ class Robot:
         the force climbs at most ``k * contact_speed * dt`` per tick and the
         stop trips before the limit.
         """
-        magnitude = float(np.linalg.norm(F_T))
+        fx, fy, fz = float(F_T[0]), float(F_T[1]), float(F_T[2])
+        magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
         if magnitude <= self.contact_force_n:
             return v_T
         n = F_T / magnitude  # points away from the obstacle
@@ -295,7 +299,8 @@ class Robot:
                 come through :meth:`AxisCommand.parse`).
         """
         if cmd.mode == "position":
-            return {"up": cmd.speed, "down": -cmd.speed, "hold": 0.0}[cmd.output]
+            out = cmd.output
+            return cmd.speed if out == "up" else -cmd.speed if out == "down" else 0.0
         if cmd.range is None:
             raise ParameterError("range", "a force command needs range=(lo, hi) in N")
         mid = 0.5 * (cmd.range[0] + cmd.range[1])
@@ -306,12 +311,12 @@ class Robot:
         if cmd.output == "up":
             if force_n >= hi:
                 return 0.0  # already above the range: never raise further
-            return -float(np.clip(self.admittance * err, slowest, fastest))
+            return -min(max(self.admittance * err, slowest), fastest)
         if cmd.output == "down":
             if force_n <= lo:
                 return 0.0
-            return float(np.clip(-self.admittance * err, slowest, fastest))
-        return -float(np.clip(self.admittance * err, -fastest, fastest))
+            return min(max(-self.admittance * err, slowest), fastest)
+        return -min(max(self.admittance * err, -fastest), fastest)
 
     def command(
         self,
@@ -333,30 +338,14 @@ class Robot:
             SafetyStop: Force limit or workspace limit (latched).
             UnreachablePoseError: Inverse kinematics failed.
         """
-        parsed: dict[str, AxisCommand] = {}
-        for direction, value in commands.items():
-            if direction not in AXIS:
-                raise ParameterError("direction", f"must be d1|d2|d3, got {direction!r}")
-            parsed[direction] = AxisCommand.parse(direction, value)
-            if parsed[direction].speed > self.max_speed:
-                raise ParameterError(
-                    direction,
-                    f"speed {parsed[direction].speed} m/s exceeds the robot's {self.max_speed} m/s",
-                )
-            if parsed[direction].mode == "force":
-                rng = parsed[direction].range
-                assert rng is not None
-                if rng[1] >= self.stop_force_n:
-                    raise ParameterError(
-                        direction,
-                        f"force range {rng} N reaches the safety stop at {self.stop_force_n:.1f} N",
-                    )
+        parsed = self._parse_commands(commands)
         if self.stopped:
             raise SafetyStop(self.stopped, "robot is stopped; clear_stop() first")
         F = reading.F_Tool_T[:3]
+        F_list = F.tolist()
         dt = self.library.dt_s
         if reading.valid:
-            magnitude = float(np.linalg.norm(F))
+            magnitude = math.sqrt(F_list[0] * F_list[0] + F_list[1] * F_list[1] + F_list[2] * F_list[2])
             over = magnitude > self.stop_force_n
             # A lone spike jumps from a low force; a real overload climbs to it.
             climbing = self._last_magnitude > 0.5 * self.stop_force_n
@@ -376,16 +365,15 @@ class Robot:
         for direction, i in AXIS.items():
             cmd = parsed.get(direction)
             if cmd is None:
-                v[i] = self.comply(float(F[i])) if reading.valid else 0.0
+                v[i] = self.comply(F_list[i]) if reading.valid else 0.0
             elif cmd.mode == "force" and not reading.valid:
                 v[i] = 0.0  # no force reading this tick: hold
             else:
-                v[i] = self.axis_speed(cmd, float(F[i]))
+                v[i] = self.axis_speed(cmd, F_list[i])
         if reading.valid:
             v = self.cap_push(v, F)
         p_new = self.p_cmd_T + v * dt
-        lo, hi = self.workspace_T[:, 0], self.workspace_T[:, 1]
-        if np.any(p_new < lo) or np.any(p_new > hi):
+        if any(not lo <= x <= hi for x, (lo, hi) in zip(p_new.tolist(), self.workspace_T.tolist())):
             self.stopped = "workspace"
             raise SafetyStop(
                 "workspace",
@@ -395,6 +383,41 @@ class Robot:
         self.p_cmd_T = p_new
         self._move()
         return RobotStatus(v, self.p_cmd_T.copy())
+
+    def _parse_commands(
+        self, commands: Mapping[str, "AxisCommand | Mapping[str, Any]"]
+    ) -> dict[str, AxisCommand]:
+        """The checked commands of :meth:`command`; the last tick's when equal.
+
+        Raises:
+            ParameterError: A bad direction or command.
+        """
+        key = (self.max_speed, self.stop_force_n)
+        cached = self._parsed
+        if cached is not None and cached[0] == key and cached[1] == commands:
+            return cached[2]
+        parsed: dict[str, AxisCommand] = {}
+        for direction, value in commands.items():
+            if direction not in AXIS:
+                raise ParameterError("direction", f"must be d1|d2|d3, got {direction!r}")
+            parsed[direction] = AxisCommand.parse(direction, value)
+            if parsed[direction].speed > self.max_speed:
+                raise ParameterError(
+                    direction,
+                    f"speed {parsed[direction].speed} m/s exceeds the robot's {self.max_speed} m/s",
+                )
+            if parsed[direction].mode == "force":
+                rng = parsed[direction].range
+                assert rng is not None
+                if rng[1] >= self.stop_force_n:
+                    raise ParameterError(
+                        direction,
+                        f"force range {rng} N reaches the safety stop at {self.stop_force_n:.1f} N",
+                    )
+        # A copy, so that a caller's later change of its dicts is not missed.
+        copy = {d: v if isinstance(v, AxisCommand) else dict(v) for d, v in commands.items()}
+        self._parsed = (key, copy, parsed)
+        return parsed
 
     def move_to(self, p_T: NDArray[np.float64]) -> None:
         """Set the commanded tool position in T directly (no motion limit; free space only)."""

@@ -18,6 +18,7 @@ dropouts :class:`~crs_py.errors.SensorFault` is raised.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
@@ -26,7 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SensorFault
-from crs_py.frames import AXIS, TaskFrames, cross3, inverse, rotate_wrench, shift_wrench
+from crs_py.frames import AXIS, TaskFrames, cross3, inverse
 
 if TYPE_CHECKING:
     from crs_py.robot import RobotLibrary
@@ -124,6 +125,11 @@ class Sensor:
         self._last_q: dict[str, str] = {}
         # The tool's centre of mass in S: both frames are fixed on the tool.
         self._p_SCom_S = (inverse(library.X_ToolS) @ np.append(library.p_ToolCom_Tool, 1.0))[:3]
+        # The same fixed quantities as plain floats, for the per-tick path.
+        self._X_ToolS = np.array(library.X_ToolS, dtype=float)
+        self._p_ToolS = tuple(float(v) for v in self._X_ToolS[:3, 3])
+        self._mg_B = tuple(float(library.tool_mass_kg * v) for v in library.gravity_B)
+        self._p_SCom = tuple(float(v) for v in self._p_SCom_S)
 
     def set_ranges(self, ranges: Mapping[str, tuple[float, float]], *, replace: bool = False) -> None:
         """Set the ranges that readings are quantised against.
@@ -156,6 +162,39 @@ class Sensor:
         f_S = lib.tool_mass_kg * (R_SB @ lib.gravity_B)
         return np.concatenate([f_S, cross3(self._p_SCom_S, f_S)])
 
+    def _wrench_T(self, w_S: list[float], X_BTool: NDArray[np.float64],
+                  X_TTool: NDArray[np.float64]) -> list[float]:
+        """A raw wrench (about S, S's axes) less the tool's weight, about the tool origin in T's axes.
+
+        The same as :meth:`gravity_wrench_S`, :func:`~crs_py.frames.rotate_wrench`
+        and :func:`~crs_py.frames.shift_wrench` in turn, in plain floats.
+        """
+        # R_BS and R_TS: the rotations of S (the tool's, times the fixed R_ToolS).
+        b = (X_BTool @ self._X_ToolS).tolist()
+        t = (X_TTool @ self._X_ToolS).tolist()
+        gx, gy, gz = self._mg_B
+        # The weight in S: R_SB (m g_B), and its moment about S.
+        fx = b[0][0] * gx + b[1][0] * gy + b[2][0] * gz
+        fy = b[0][1] * gx + b[1][1] * gy + b[2][1] * gz
+        fz = b[0][2] * gx + b[1][2] * gy + b[2][2] * gz
+        cx, cy, cz = self._p_SCom
+        fx, fy, fz, ux, uy, uz = (w_S[0] - fx, w_S[1] - fy, w_S[2] - fz, w_S[3] - (cy * fz - cz * fy),
+                                  w_S[4] - (cz * fx - cx * fz), w_S[5] - (cx * fy - cy * fx))
+        # Into T's axes.
+        Fx = t[0][0] * fx + t[0][1] * fy + t[0][2] * fz
+        Fy = t[1][0] * fx + t[1][1] * fy + t[1][2] * fz
+        Fz = t[2][0] * fx + t[2][1] * fy + t[2][2] * fz
+        Tx = t[0][0] * ux + t[0][1] * uy + t[0][2] * uz
+        Ty = t[1][0] * ux + t[1][1] * uy + t[1][2] * uz
+        Tz = t[2][0] * ux + t[2][1] * uy + t[2][2] * uz
+        # About the tool origin: tau_Tool = tau_S - p_STool x f, p_STool = -R_TTool p_ToolS.
+        sx, sy, sz = self._p_ToolS
+        r = X_TTool.tolist()
+        px = -(r[0][0] * sx + r[0][1] * sy + r[0][2] * sz)
+        py = -(r[1][0] * sx + r[1][1] * sy + r[1][2] * sz)
+        pz = -(r[2][0] * sx + r[2][1] * sy + r[2][2] * sz)
+        return [Fx, Fy, Fz, Tx - (py * Fz - pz * Fy), Ty - (pz * Fx - px * Fz), Tz - (px * Fy - py * Fx)]
+
     def read(self) -> SensorReading:
         """Read pose and wrench, compensate, transform to T and quantise.
 
@@ -184,21 +223,19 @@ class Sensor:
                 )
             F_T = self._last_F.copy()
         else:
-            if not np.all(np.isfinite(raw)):
+            w = np.asarray(raw, dtype=float).tolist()
+            if not all(map(math.isfinite, w)):
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
-            F_S = np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool)
-            F_T_about_S = rotate_wrench((X_TTool @ lib.X_ToolS)[:3, :3], F_S)
-            p_STool_T = -X_TTool[:3, :3] @ lib.X_ToolS[:3, 3]
-            F_T = shift_wrench(F_T_about_S, p_STool_T)
+            F_T = np.array(self._wrench_T(w, X_BTool, X_TTool))
             self._last_F = F_T.copy()
         qual: dict[str, str] = {}
+        F_list, p_list = F_T.tolist(), p.tolist()
         for key, i, is_force, lo, hi in self._slots:
             if is_force and not valid:
-                qual[key] = self._last_q.get(key, quantise(F_T[i], lo, hi))
+                qual[key] = self._last_q.get(key, quantise(F_list[i], lo, hi))
                 continue
-            v = F_T[i] if is_force else p[i]
-            qual[key] = quantise(float(v), lo, hi)
+            qual[key] = quantise(F_list[i] if is_force else p_list[i], lo, hi)
         if valid:
             self._last_q = dict(qual)
         return SensorReading(lib.time_s, p, F_T, valid, qual)

@@ -44,6 +44,15 @@ SPIKE_N = 15.0
 #: IK acceptance: position (m) and orientation (rad) error of the checked solution.
 IK_POS_TOL_M = 1e-4
 IK_ROT_TOL_RAD = 2e-3
+#: Differential IK (:meth:`ArmKinematics.track`): damping of the
+#: damped-least-squares step (m, rad), steps per tick at most, the residual
+#: that counts as converged, and the largest move it is used for.
+DLS_DAMPING = 1e-3
+DLS_MAX_STEPS = 3
+TRACK_POS_TOL_M = 1e-6
+TRACK_ROT_TOL_RAD = 1e-5
+TRACK_MAX_POS_M = 2e-3
+TRACK_MAX_ROT_RAD = 0.02
 #: Start configurations for an unseeded solve (elbow up, wrist down first), rad.
 SEEDS: tuple[tuple[float, ...], ...] = (
     (0.0, -0.5, -0.5, 0.0, 1.0, 0.0),
@@ -53,6 +62,36 @@ SEEDS: tuple[tuple[float, ...], ...] = (
     (0.0, 0.5, -0.8, 0.0, -0.5, 0.0),
     (0.0, 0.8, -1.8, 0.0, 1.0, 3.14),
 )
+
+
+#: A flange pose as plain floats: position (m) and the 3x3 rotation, row by row.
+PoseTuple = tuple[tuple[float, float, float], tuple[float, ...]]
+
+
+def _pose_tuple(X: Mat) -> PoseTuple:
+    """The :data:`PoseTuple` of a 4x4 pose."""
+    r = X.tolist()
+    return ((r[0][3], r[1][3], r[2][3]), (*r[0][:3], *r[1][:3], *r[2][:3]))
+
+
+def pose_error(target: PoseTuple, current: PoseTuple) -> tuple[float, float, float, float, float, float]:
+    """The 6-vector from ``current`` to ``target``: position difference (m) and rotation (rad).
+
+    The rotation part is the vector of the skew part of ``R_t R_c^T``
+    (``sin(angle) * axis``, in the frame both poses are given in), which is
+    the rotation vector to within 7e-5 relative up to 0.02 rad, the largest
+    rotation :meth:`ArmKinematics.track` takes.
+    """
+    (tx, ty, tz), t = target
+    (cx, cy, cz), c = current
+    # Rows of R_t dotted with rows of R_c: (R_t R_c^T)[i][j] = t_i . c_j.
+    e21 = t[6] * c[3] + t[7] * c[4] + t[8] * c[5]
+    e12 = t[3] * c[6] + t[4] * c[7] + t[5] * c[8]
+    e02 = t[0] * c[6] + t[1] * c[7] + t[2] * c[8]
+    e20 = t[6] * c[0] + t[7] * c[1] + t[8] * c[2]
+    e10 = t[3] * c[0] + t[4] * c[1] + t[5] * c[2]
+    e01 = t[0] * c[3] + t[1] * c[4] + t[2] * c[5]
+    return (tx - cx, ty - cy, tz - cz, 0.5 * (e21 - e12), 0.5 * (e02 - e20), 0.5 * (e10 - e01))
 
 
 class ArmKinematics:
@@ -73,18 +112,81 @@ class ArmKinematics:
             info = p.getJointInfo(self.arm, j, physicsClientId=cid)
             self.lower.append(float(info[8]))
             self.upper.append(float(info[9]))
+        self._joints = list(ARM_JOINTS)
+        self._zeros = [0.0] * len(ARM_JOINTS)
+        # The point calculateJacobian differentiates, in the link frame: the
+        # flange origin (tests/test_robot.py checks the Jacobian by finite
+        # differences).
+        self._p_LF = [0.0, 0.0, 0.0]
+        self._damping2 = DLS_DAMPING * DLS_DAMPING * np.eye(6)
         self._closed = False
+
+    def pose(self, q: list[float]) -> PoseTuple:
+        """Flange pose for joint angles q (rad), as plain floats in B."""
+        cid = self.client
+        p.resetJointStatesMultiDof(self.arm, self._joints, [[qj] for qj in q], physicsClientId=cid)
+        ls = p.getLinkState(self.arm, FLANGE_LINK, computeForwardKinematics=True, physicsClientId=cid)
+        return ls[4], p.getMatrixFromQuaternion(ls[5])
 
     def fk(self, q: list[float]) -> Mat:
         """Flange pose ``X_BF`` for joint angles q (rad)."""
-        cid = self.client
-        for j, qj in zip(ARM_JOINTS, q):
-            p.resetJointState(self.arm, j, qj, physicsClientId=cid)
-        ls = p.getLinkState(self.arm, FLANGE_LINK, computeForwardKinematics=True, physicsClientId=cid)
-        return pose_from_pq(ls[4], ls[5])
+        (x, y, z), r = self.pose(q)
+        return np.array([[r[0], r[1], r[2], x], [r[3], r[4], r[5], y], [r[6], r[7], r[8], z],
+                         [0.0, 0.0, 0.0, 1.0]])
+
+    def jacobian(self, q: list[float]) -> Mat:
+        """The 6x6 geometric Jacobian of the flange origin at q: rows v (m/s) then w (rad/s), in B."""
+        lin, ang = p.calculateJacobian(self.arm, FLANGE_LINK, self._p_LF, q, self._zeros, self._zeros,
+                                       physicsClientId=self.client)
+        return np.array(lin + ang)
+
+    def track(self, X_BF: Mat, q: list[float], pose_q: PoseTuple) -> tuple[list[float], PoseTuple] | None:
+        """Differential IK: joints near ``q`` that put the flange at ``X_BF``, or None.
+
+        Damped-least-squares steps ``dq = J^T (J J^T + lambda^2 I)^-1 e`` from
+        ``q``, whose flange pose ``pose_q`` the caller knows, each followed by
+        forward kinematics; stops once the residual is under
+        :data:`TRACK_POS_TOL_M` and :data:`TRACK_ROT_TOL_RAD`.
+
+        Args:
+            X_BF: Target flange pose in the base frame.
+            q: Start joints, rad (the last command).
+            pose_q: The flange pose at ``q`` (:meth:`pose`).
+
+        Returns:
+            The joints (within the joint limits) and their flange pose, or
+            None when the move is larger than :data:`TRACK_MAX_POS_M` /
+            :data:`TRACK_MAX_ROT_RAD`, or the residual is still above the
+            tolerance after :data:`DLS_MAX_STEPS` steps, or a joint reached
+            its limit (the caller then runs the full solver).
+        """
+        target = _pose_tuple(X_BF)
+        e = pose_error(target, pose_q)
+        if (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > TRACK_MAX_POS_M * TRACK_MAX_POS_M
+                or e[3] * e[3] + e[4] * e[4] + e[5] * e[5] > TRACK_MAX_ROT_RAD * TRACK_MAX_ROT_RAD):
+            return None
+        lower, upper = self.lower, self.upper
+        tol_p2, tol_r2 = TRACK_POS_TOL_M * TRACK_POS_TOL_M, TRACK_ROT_TOL_RAD * TRACK_ROT_TOL_RAD
+        for _ in range(DLS_MAX_STEPS):
+            if e[0] * e[0] + e[1] * e[1] + e[2] * e[2] <= tol_p2 and e[3] * e[3] + e[4] * e[4] + e[5] * e[5] <= tol_r2:
+                return q, pose_q
+            J = self.jacobian(q)
+            dq = (J.T @ np.linalg.solve(J @ J.T + self._damping2, e)).tolist()
+            q = [qj + d for qj, d in zip(q, dq)]
+            for k in range(len(q)):
+                if not lower[k] <= q[k] <= upper[k]:
+                    return None
+            pose_q = self.pose(q)
+            e = pose_error(target, pose_q)
+        if e[0] * e[0] + e[1] * e[1] + e[2] * e[2] <= tol_p2 and e[3] * e[3] + e[4] * e[4] + e[5] * e[5] <= tol_r2:
+            return q, pose_q
+        return None
 
     def solve(self, X_BF: Mat, q_seed: list[float] | None) -> list[float]:
         """Joint angles that put the flange at ``X_BF``; without a seed, tries several.
+
+        This is the full solver (PyBullet's IK, 100 iterations, checked by
+        forward kinematics); :meth:`track` is the per-tick one.
 
         Args:
             X_BF: Target flange pose in the base frame.
@@ -116,8 +218,7 @@ class ArmKinematics:
         q = list(q_seed)
         err_p = err_r = math.inf
         for _ in range(4):
-            for j, qj in zip(ARM_JOINTS, q):
-                p.resetJointState(self.arm, j, qj, physicsClientId=cid)
+            p.resetJointStatesMultiDof(self.arm, self._joints, [[qj] for qj in q], physicsClientId=cid)
             sol = p.calculateInverseKinematics(
                 self.arm, FLANGE_LINK, pos, orn, maxNumIterations=100, residualThreshold=1e-9,
                 physicsClientId=cid,
@@ -128,17 +229,23 @@ class ArmKinematics:
             err_r = rotation_angle(X[:3, :3].T @ X_BF[:3, :3])
             if err_p < 0.1 * IK_POS_TOL_M and err_r < 0.1 * IK_ROT_TOL_RAD:
                 break
-        where = f"flange at {np.round(X_BF[:3, 3] * 1e3, 1).tolist()} mm in the arm base frame"
         if err_p > IK_POS_TOL_M or err_r > IK_ROT_TOL_RAD:
             raise UnreachablePoseError(
-                f"no IK solution for the {where}: residual {err_p * 1e3:.2f} mm, {math.degrees(err_r):.2f} deg"
+                f"no IK solution for the {self._where(X_BF)}: residual {err_p * 1e3:.2f} mm,"
+                f" {math.degrees(err_r):.2f} deg"
             )
         for k, (qk, lo, hi) in enumerate(zip(q, self.lower, self.upper)):
             if not lo - 1e-6 <= qk <= hi + 1e-6:
                 raise UnreachablePoseError(
-                    f"IK solution for the {where} puts joint{k + 1} at {qk:.3f} rad outside [{lo:.3f}, {hi:.3f}]"
+                    f"IK solution for the {self._where(X_BF)} puts joint{k + 1} at {qk:.3f} rad"
+                    f" outside [{lo:.3f}, {hi:.3f}]"
                 )
         return q
+
+    @staticmethod
+    def _where(X_BF: Mat) -> str:
+        """The target named in an error message (built only when there is an error)."""
+        return f"flange at {np.round(X_BF[:3, 3] * 1e3, 1).tolist()} mm in the arm base frame"
 
     def close(self) -> None:
         """Disconnect the private client (idempotent)."""
@@ -154,16 +261,28 @@ class PyBulletRobot(RobotLibrary):
         world: The world whose arm this drives; its generator draws the noise.
         max_joint_step_rad: Largest joint change per control period (a speed
             limit; a larger IK jump is refused as unreachable).
+        differential_ik: Solve each tick by :meth:`ArmKinematics.track` (the
+            default); False runs the full solver every tick (slower; kept to
+            compare the two).
+
+    Attributes:
+        differential_ik: See above (may be changed between ticks).
+        full_solves: How many commands went to the full solver (large moves,
+            fallbacks, or every one without ``differential_ik``).
     """
 
-    def __init__(self, world: World, *, max_joint_step_rad: float = 0.05) -> None:
+    def __init__(self, world: World, *, max_joint_step_rad: float = 0.05,
+                 differential_ik: bool = True) -> None:
         self.world = world
         sc = world.scenario
         self._dt = world.steps_per_tick * world.dt_s
         self._kin = ArmKinematics()
         self._q_cmd = list(world.q_start)
+        self._pose_cmd = self._kin.pose(self._q_cmd)
         self._q_prev = list(world.q_start)
         self._max_step = max_joint_step_rad
+        self.differential_ik = differential_ik
+        self.full_solves = 0
         self._efforts = world.joint_efforts()
         self._X_ToolS = translation((0.0, 0.0, world.spec.shaft_length_m))
         self._p_com = np.array([0.0, 0.0, 0.5 * world.spec.shaft_length_m])
@@ -171,8 +290,11 @@ class PyBulletRobot(RobotLibrary):
         # transforms, the centre of mass (homogeneous) and the shaft's weight in W.
         self._X_BW = inverse(world.X_WB)
         self._X_ToolFlange = inverse(world.X_FlangeTool)
+        self._X_FlangeS = world.X_FlangeTool @ self._X_ToolS
         self._p_com_h = np.append(self._p_com, 1.0)
+        self._p_FCom_h = world.X_FlangeTool @ self._p_com_h
         self._weight_W = np.array([0.0, 0.0, -9.81]) * world.spec.shaft_mass_kg
+        self._g_W = tuple(float(v) for v in self._weight_W)
         self._joints = list(ARM_JOINTS)
         self._gains = [MOTOR_POSITION_GAIN] * len(ARM_JOINTS)
         self._g_B = self._X_BW[:3, :3] @ np.array([0.0, 0.0, -9.81])
@@ -180,9 +302,12 @@ class PyBulletRobot(RobotLibrary):
         self._spike_rate = float(sc.spike_rate)
         self._dropout_rate = float(sc.dropout_rate)
         self._pose_noise_m = float(sc.pose_noise_mm) * 1e-3
-        self._f_sum = np.zeros(3)
-        self._tau_sum = np.zeros(3)
+        # Contact wrench (fx, fy, fz, tx, ty, tz) summed over the last period's steps.
+        self._w_sum = [0.0] * 6
         self._n = 0
+        # The one read of the arm per tick (see _sense), and the time it was read at.
+        self._sensed_at = -1.0
+        self._X_WF = np.eye(4)
         self._draw()
 
     # ------------------------------------------------------------- properties
@@ -225,57 +350,97 @@ class PyBulletRobot(RobotLibrary):
     def _draw(self) -> None:
         """Draw this tick's noise (always the same count of draws)."""
         rng = self.world.rng
-        self._noise = rng.normal(0.0, 1.0, 6)
+        self._noise = rng.normal(0.0, 1.0, 6).tolist()
         self._spike_u, self._spike_axis, self._spike_sign = rng.random(), int(rng.integers(0, 3)), rng.random()
         self._drop_u = rng.random()
-        self._pose_eps = rng.normal(0.0, 1.0, 3)
+        self._pose_eps = rng.normal(0.0, 1.0, 3).tolist()
+
+    def _sense(self) -> Mat:
+        """The flange pose ``X_WF``, read from the simulated arm once per tick.
+
+        The pose reading and the wrench model of one tick share this read;
+        the world's time says whether the arm moved since.
+        """
+        t = self.world.time_s
+        if t != self._sensed_at:
+            self._X_WF = self.world.flange_pose_W()
+            self._sensed_at = t
+        return self._X_WF
 
     def read_tool_pose(self) -> Mat:
         """Encoder forward kinematics plus pose noise: ``X_BTool``."""
-        X_BTool = self._X_BW @ self.world.flange_pose_W() @ self.world.X_FlangeTool
-        X_BTool[:3, 3] += self._pose_noise_m * self._pose_eps
+        X_BTool = self._X_BW @ self._sense() @ self.world.X_FlangeTool
+        s, e = self._pose_noise_m, self._pose_eps
+        X_BTool[0, 3] += s * e[0]
+        X_BTool[1, 3] += s * e[1]
+        X_BTool[2, 3] += s * e[2]
         return X_BTool
+
+    def _true_wrench(self) -> list[float]:
+        """:meth:`true_wrench_S` as six plain floats."""
+        if self._n:
+            n = self._n
+            fx, fy, fz, tx, ty, tz = (v / n for v in self._w_sum)
+        else:
+            fx, fy, fz, tx, ty, tz = self.world.last_wrench_W
+        X_WF = self._sense()
+        # Sensor frame S and the shaft's centre of mass, from the flange pose.
+        (r0, r1, r2, sx), (r3, r4, r5, sy), (r6, r7, r8, sz) = (X_WF @ self._X_FlangeS)[:3].tolist()
+        cx, cy, cz = (X_WF @ self._p_FCom_h)[:3].tolist()
+        gx, gy, gz = self._g_W
+        # tau about S = tau_W - p_WS x f_W + (p_WCom - p_WS) x g
+        dx, dy, dz = cx - sx, cy - sy, cz - sz
+        ux = tx - (sy * fz - sz * fy) + (dy * gz - dz * gy)
+        uy = ty - (sz * fx - sx * fz) + (dz * gx - dx * gz)
+        uz = tz - (sx * fy - sy * fx) + (dx * gy - dy * gx)
+        fx, fy, fz = fx + gx, fy + gy, fz + gz
+        # In S's axes: R_SW = R_WS^T.
+        return [r0 * fx + r3 * fy + r6 * fz, r1 * fx + r4 * fy + r7 * fz, r2 * fx + r5 * fy + r8 * fz,
+                r0 * ux + r3 * uy + r6 * uz, r1 * ux + r4 * uy + r7 * uz, r2 * ux + r5 * uy + r8 * uz]
 
     def true_wrench_S(self) -> Mat:
         """The noiseless sensor wrench (contacts averaged over the last period, plus weight)."""
-        if self._n:
-            f_W, tau_W = self._f_sum / self._n, self._tau_sum / self._n
-        else:
-            c = self.world.last_contact
-            f_W, tau_W = c.f_W, c.tau_W
-        X_WTool = self.world.flange_pose_W() @ self.world.X_FlangeTool
-        X_WS = X_WTool @ self._X_ToolS
-        p_WCom = (X_WTool @ self._p_com_h)[:3]
-        g = self._weight_W
-        f = f_W + g
-        p_WS = X_WS[:3, 3]
-        tau_about_S = tau_W - cross3(p_WS, f_W) + cross3(p_WCom - p_WS, g)
-        R_SW = X_WS[:3, :3].T
-        return np.concatenate([R_SW @ f, R_SW @ tau_about_S])
+        return np.array(self._true_wrench())
 
     def read_wrench(self) -> Mat | None:
         """The noisy raw wrist wrench, or None on a dropout tick."""
         if self._drop_u < self._dropout_rate:
             return None
-        w = self.true_wrench_S()
-        w[:3] += self._noise_n * self._noise[:3]
-        w[3:] += self._noise_n * 0.02 * self._noise[3:]
+        w = self._true_wrench()
+        s, e = self._noise_n, self._noise
+        st = self._noise_n * 0.02
+        w = [w[0] + s * e[0], w[1] + s * e[1], w[2] + s * e[2],
+             w[3] + st * e[3], w[4] + st * e[4], w[5] + st * e[5]]
         if self._spike_u < self._spike_rate:
             w[self._spike_axis] += SPIKE_N if self._spike_sign < 0.5 else -SPIKE_N
-        return w
+        return np.array(w)
 
     # -------------------------------------------------------------- commanding
     def move_tool(self, X_BTool: Mat) -> None:
-        """IK to joint targets for the tool pose; the motors track them from the next step."""
+        """IK to joint targets for the tool pose; the motors track them from the next step.
+
+        Differential IK from the last command (:meth:`ArmKinematics.track`),
+        the full solver for a large move or when that does not converge.
+        """
         X_BF = X_BTool @ self._X_ToolFlange
-        q = self._kin.solve(X_BF, self._q_cmd)
-        jump = max(abs(a - b) for a, b in zip(q, self._q_cmd))
+        kin = self._kin
+        found = kin.track(X_BF, self._q_cmd, self._pose_cmd) if self.differential_ik else None
+        if found is None:
+            q = kin.solve(X_BF, self._q_cmd)
+            pose = kin.pose(q)
+            self.full_solves += 1
+        else:
+            q, pose = found
+        q_cmd = self._q_cmd
+        jump = max(abs(q[0] - q_cmd[0]), abs(q[1] - q_cmd[1]), abs(q[2] - q_cmd[2]),
+                   abs(q[3] - q_cmd[3]), abs(q[4] - q_cmd[4]), abs(q[5] - q_cmd[5]))
         if jump > self._max_step:
             raise UnreachablePoseError(
                 f"IK solution jumps {jump:.3f} rad in one control period (max {self._max_step} rad):"
                 " the pose is past a singularity or a branch change"
             )
         self._q_cmd = q
+        self._pose_cmd = pose
 
     def advance(self) -> None:
         """Step the physics for one control period and draw the next tick's noise.
@@ -284,23 +449,26 @@ class PyBulletRobot(RobotLibrary):
         one over the period's physics steps (the servo's interpolation), so
         the arm does not jolt once per control tick.
         """
-        self._f_sum[:] = 0.0
-        self._tau_sum[:] = 0.0
-        self._n = 0
-        n = self.world.steps_per_tick
+        world = self.world
+        n = world.steps_per_tick
         q0, q1 = self._q_prev, self._q_cmd
+        set_motors, arm, joints, mode = p.setJointMotorControlArray, world.arm, self._joints, p.POSITION_CONTROL
+        efforts, gains, cid = self._efforts, self._gains, world.client
+        s0 = s1 = s2 = s3 = s4 = s5 = 0.0
         for i in range(1, n + 1):
             a = i / n
-            p.setJointMotorControlArray(
-                self.world.arm, self._joints, p.POSITION_CONTROL,
-                targetPositions=[x + a * (y - x) for x, y in zip(q0, q1)],
-                forces=self._efforts, positionGains=self._gains,
-                physicsClientId=self.world.client,
-            )
-            self.world.step()
-            self._f_sum += self.world.last_contact.f_W
-            self._tau_sum += self.world.last_contact.tau_W
-            self._n += 1
+            set_motors(arm, joints, mode, targetPositions=[x + a * (y - x) for x, y in zip(q0, q1)],
+                       forces=efforts, positionGains=gains, physicsClientId=cid)
+            world.step()
+            w0, w1, w2, w3, w4, w5 = world.last_wrench_W
+            s0 += w0
+            s1 += w1
+            s2 += w2
+            s3 += w3
+            s4 += w4
+            s5 += w5
+        self._w_sum = [s0, s1, s2, s3, s4, s5]
+        self._n = n
         self._q_prev = list(q1)
         self._draw()
 

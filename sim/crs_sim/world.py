@@ -152,7 +152,8 @@ class World:
         self._closed = False
         self._steps = 0
         self.peak_contact_force_n = 0.0
-        self.last_contact = ContactSample(np.zeros(3), np.zeros(3))
+        #: The contact wrench of the last step: fx, fy, fz (N), tx, ty, tz (N m) in W.
+        self.last_wrench_W: tuple[float, float, float, float, float, float] = (0.0,) * 6
         cid = self.client
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
         p.setGravity(0.0, 0.0, -9.81, physicsClientId=cid)
@@ -269,13 +270,25 @@ class World:
         """One physics step; records the contact wrench on the shaft."""
         p.stepSimulation(physicsClientId=self.client)
         self._steps += 1
-        self.last_contact = self.contact_wrench_W()
-        f = float(np.linalg.norm(self.last_contact.f_W))
+        w = self._contact_sums()
+        self.last_wrench_W = w
+        f = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2])
         if f > self.peak_contact_force_n:
             self.peak_contact_force_n = f
 
+    @property
+    def last_contact(self) -> ContactSample:
+        """The contact wrench of the last step (:attr:`last_wrench_W` as arrays)."""
+        w = self.last_wrench_W
+        return ContactSample(np.array(w[:3]), np.array(w[3:]))
+
     def contact_wrench_W(self) -> ContactSample:
         """The sum of all contact forces on the shaft, about the world origin, W's axes."""
+        w = self._contact_sums()
+        return ContactSample(np.array(w[:3]), np.array(w[3:]))
+
+    def _contact_sums(self) -> tuple[float, float, float, float, float, float]:
+        """:meth:`contact_wrench_W` as plain floats: fx, fy, fz (N), tx, ty, tz (N m)."""
         fx = fy = fz = tx = ty = tz = 0.0
         for cp in p.getContactPoints(bodyA=self.arm, linkIndexA=SHAFT_LINK, physicsClientId=self.client):
             # Normal along contactNormalOnB (B toward A = onto the shaft); PyBullet
@@ -290,12 +303,14 @@ class World:
             tx += ry * gz - rz * gy
             ty += rz * gx - rx * gz
             tz += rx * gy - ry * gx
-        return ContactSample(np.array([fx, fy, fz]), np.array([tx, ty, tz]))
+        return fx, fy, fz, tx, ty, tz
 
     def flange_pose_W(self) -> Mat:
         """The flange (link6) pose from the arm's joint state, ``X_WF``."""
         ls = p.getLinkState(self.arm, FLANGE_LINK, computeForwardKinematics=True, physicsClientId=self.client)
-        return pose_from_pq(ls[4], ls[5])
+        (x, y, z), r = ls[4], p.getMatrixFromQuaternion(ls[5])
+        return np.array([[r[0], r[1], r[2], x], [r[3], r[4], r[5], y], [r[6], r[7], r[8], z],
+                         [0.0, 0.0, 0.0, 1.0]])
 
     def shaft_tool_pose_W(self) -> Mat:
         """Ground truth: the real pose of the shaft-bottom centre, ``X_WTool``."""
