@@ -9,10 +9,13 @@ with two integers in and, on most ticks, one integer out:
   the same packing as ``crs_input_code/4``), because every list cell and
   atom the bridge converts costs 1-3 us;
 * the reply is the tick number alone when only the tick changed, else one
-  atom of sections (separated by ``\x1e``, fields by ``\x1f``) carrying
-  only what changed: ``w`` skill/phase/active, ``s`` states, ``c`` commands,
-  ``o`` outputs alone, ``e`` events. The handle keeps the last
-  :class:`TickInfo` and applies the changes to it.
+  flat list of atoms and numbers, ``[Tick, Status, Reason | Sections]``,
+  whose tagged sections carry only what changed: ``w`` skill/phase/active,
+  ``s`` states (integer codes, :data:`STATE_TEXTS`), ``c`` commands (with
+  their numbers), ``o`` outputs alone, ``e`` events (kind, text and the
+  texts of their arguments apart). The handle keeps the last
+  :class:`TickInfo` and applies the changes to it; no Prolog term text is
+  parsed on the way.
 
 Measured costs and the alternatives that were tried are in
 ``docs/performance.md``. :class:`TickInfo` is what every call returns.
@@ -28,10 +31,11 @@ from typing import Any
 from crs_py.errors import CrsError, InputError, ParameterError, PrologError
 from crs_py.session import Session
 
-#: Section and field separators of the replies of ``crs_exec_step/3`` and
-#: ``crs_exec_view/2`` (ASCII record and unit separators; never in writeq text).
-SECTION_SEP = "\x1e"
-FIELD_SEP = "\x1f"
+#: Primitive states by their code in the state codes of ``crs_exec_step/3``:
+#: the product state ``[F,P]`` has the code ``4*F + P``.
+PRIM_STATES = ("msl", "m", "s", "l")
+#: The text of every product state code, e.g. ``STATE_TEXTS[9] == "[s,m]"``.
+STATE_TEXTS = tuple(f"[{f},{p}]" for f in PRIM_STATES for p in PRIM_STATES)
 
 _DIR_CODES = {"d1": 0, "d2": 1, "d3": 2}
 _QUAL_CODES = {"less": 0, "suit": 1, "more": 2}
@@ -74,6 +78,9 @@ class TickInfo:
         commands: Per direction of the active stage, its :class:`DirCommand`.
         active: The directions whose inputs the next tick needs, in order.
         events: Events of this tick (Prolog term texts), oldest first.
+        event_terms: Per event, its functor name and then its arguments'
+            texts (as written inside the event), when the view came from
+            the real-time API; None from the JSON API. Not compared.
 
     Consecutive TickInfo objects of one :class:`ExecHandle` share the
     ``states`` and ``commands`` dicts while they do not change (so ``is``
@@ -89,6 +96,7 @@ class TickInfo:
     commands: dict[str, DirCommand] = field(default_factory=dict)
     active: tuple[str, ...] = ()
     events: tuple[str, ...] = ()
+    event_terms: tuple[tuple[str, ...], ...] | None = field(default=None, compare=False)
 
     @staticmethod
     def from_json(text: str) -> "TickInfo":
@@ -143,21 +151,24 @@ def input_code(dirs: Sequence[str], force_in: Sequence[str], pos_in: Sequence[st
     return code
 
 
-def apply_reply(prev: TickInfo | None, reply: str) -> TickInfo:
-    """Apply a section reply of ``crs_exec_step/3`` (or ``crs_exec_view/2``) to ``prev``.
+def _state(code: object) -> str:
+    """The text of a state of a reply: a code of :data:`STATE_TEXTS`, or the text itself."""
+    return STATE_TEXTS[code] if type(code) is int else str(code)
+
+
+def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
+    """Apply a list reply of ``crs_exec_step/3`` (or ``crs_exec_view/2``) to ``prev``.
 
     Args:
         prev: The view before the tick; ``None`` for a full view.
-        reply: The reply atom's text (see the module docstring).
+        reply: The reply list (see the module docstring).
 
     Raises:
-        CrsError: A section the handle does not know, or an ``o`` section
-            without the commands it updates (a protocol error).
+        CrsError: A malformed reply, a section the handle does not know, or
+            an ``o`` section without the commands it updates (a protocol error).
     """
-    sections = reply.split(SECTION_SEP)
-    head = sections[0].split(FIELD_SEP)
-    if len(head) != 3:
-        raise CrsError(f"bad reply head from crs_exec_step: {sections[0]!r}")
+    if len(reply) < 3 or type(reply[0]) is not int:
+        raise CrsError(f"bad reply head from crs_exec_step: {list(reply[:3])!r}")
     if prev is None:
         skill, phase = "", ""
         states: dict[str, str] = {}
@@ -167,42 +178,79 @@ def apply_reply(prev: TickInfo | None, reply: str) -> TickInfo:
         skill, phase, states = prev.skill, prev.phase, prev.states
         commands, active = prev.commands, prev.active
     events: tuple[str, ...] = ()
-    for section in sections[1:]:
-        f = section.split(FIELD_SEP)
-        tag = f[0]
-        if tag == "s":
-            states = dict(sorted(zip(f[1::2], f[2::2])))
-        elif tag == "o":
-            old = commands
-            try:
+    event_terms: tuple[tuple[str, ...], ...] = ()
+    i, end = 3, len(reply)
+    try:
+        while i < end:
+            tag = reply[i]
+            if tag == "w":
+                n = reply[i + 3]
+                skill, phase, active = str(reply[i + 1]), str(reply[i + 2]), tuple(reply[i + 4:i + 4 + n])
+                i += 4 + n
+                continue
+            n = reply[i + 1]
+            i += 2
+            if tag == "s":
+                states = dict(sorted((reply[k], _state(reply[k + 1])) for k in range(i, i + 2 * n, 2)))
+                i += 2 * n
+            elif tag == "o":
+                old = commands
+                try:
+                    commands = {
+                        reply[k]: DirCommand(old[reply[k]].mode, reply[k + 1], old[reply[k]].range)
+                        for k in range(i, i + 2 * n, 2)
+                    }
+                except KeyError as exc:
+                    raise CrsError(f"crs_exec_step sent an output for {exc} without its command") from None
+                i += 2 * n
+            elif tag == "c":
                 commands = {
-                    d: DirCommand(old[d].mode, out, old[d].range) for d, out in zip(f[1::2], f[2::2])
+                    reply[k]: DirCommand(reply[k + 1], reply[k + 2],
+                                         (float(reply[k + 3]), float(reply[k + 4]),
+                                          float(reply[k + 5]), float(reply[k + 6])))
+                    for k in range(i, i + 7 * n, 7)
                 }
-            except KeyError as exc:
-                raise CrsError(f"crs_exec_step sent an output for {exc} without its command") from None
-        elif tag == "c":
-            commands = {
-                f[i]: DirCommand(f[i + 1], f[i + 2],
-                                 (float(f[i + 3]), float(f[i + 4]), float(f[i + 5]), float(f[i + 6])))
-                for i in range(1, len(f), 7)
-            }
-        elif tag == "w":
-            skill, phase, active = f[1], f[2], tuple(f[3:])
-        elif tag == "e":
-            events = tuple(f[1:])
-        else:
-            raise CrsError(f"unknown section {tag!r} in a reply of crs_exec_step")
+                i += 7 * n
+            elif tag == "e":
+                texts: list[str] = []
+                args: list[tuple[str, ...]] = []
+                for _ in range(n):
+                    k = reply[i + 2]
+                    texts.append(reply[i + 1])
+                    args.append((reply[i], *reply[i + 3:i + 3 + k]))
+                    i += 3 + k
+                events, event_terms = tuple(texts), tuple(args)
+            else:
+                raise CrsError(f"unknown section {tag!r} in a reply of crs_exec_step")
+    except (IndexError, TypeError) as exc:
+        raise CrsError(f"malformed reply of crs_exec_step at item {i}: {exc}") from None
     return TickInfo(
-        tick=int(head[0]),
-        status=head[1],
-        reason=head[2] or None,
+        tick=reply[0],
+        status=str(reply[1]),
+        reason=str(reply[2]) or None,
         skill=skill,
         phase=phase,
         states=states,
         commands=commands,
         active=active,
         events=events,
+        event_terms=event_terms,
     )
+
+
+def _quiet(last: TickInfo, tick: int) -> TickInfo:
+    """``last`` at tick ``tick`` with no events (the reply of a quiet tick).
+
+    The same as ``TickInfo(tick, last.status, ..., events=())`` at a
+    quarter of the cost of the frozen dataclass's ``__init__``.
+    """
+    info = object.__new__(TickInfo)
+    d = info.__dict__
+    d.update(last.__dict__)
+    d["tick"] = tick
+    d["events"] = ()
+    d["event_terms"] = ()
+    return info
 
 
 class ExecHandle:
@@ -245,7 +293,7 @@ class ExecHandle:
     def info(self) -> TickInfo:
         """The executor's current view (no step), all of it fetched from Prolog."""
         out = self._session.call("crs", "crs_exec_view", [self._id], 1)
-        if out is None or not isinstance(out[0], str):
+        if out is None or not isinstance(out[0], list):
             raise CrsError("crs_exec_view failed")
         self._last = apply_reply(None, out[0])
         return self._last
@@ -271,12 +319,10 @@ class ExecHandle:
         if out is None:
             raise CrsError("crs_exec_step failed")
         reply = out[0]
-        last = self._last
         if type(reply) is int:
-            info = TickInfo(reply, last.status, last.reason, last.skill, last.phase,
-                            last.states, last.commands, last.active, ())
-        elif isinstance(reply, str):
-            info = apply_reply(last, reply)
+            info = _quiet(self._last, reply)
+        elif isinstance(reply, list):
+            info = apply_reply(self._last, reply)
         else:
             raise CrsError(f"crs_exec_step returned {reply!r}")
         self._last = info

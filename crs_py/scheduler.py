@@ -248,9 +248,14 @@ class Scheduler:
                     and skill_live is not None and skill_live.name == info.skill):
                 return  # a quiet tick: nothing started or ended
         final = ""
-        for ev in info.events:
+        terms = info.event_terms
+        for k, ev in enumerate(info.events):
             self.events.append((t_s, ev))
-            carried = _final_of_event(ev)
+            if terms is not None:  # the real-time API: the arguments come apart
+                term = terms[k]
+                carried = term[-1] if term[0] in _FINAL_EVENTS and len(term) > 1 else None
+            else:
+                carried = _final_of_event(ev)
             if carried is not None:
                 final = carried
         skill = info.skill if info.skill != "none" else ""  # "none": the task has ended

@@ -700,29 +700,35 @@ status_parts(done(fail(R)), fail, RT) :-
 
       - Inputs are packed into one integer (crs_input_code/4).
       - The reply is the tick number (an integer) when nothing but the
-        tick changed; else one atom of sections that carry only what
-        changed (crs_exec_view/2 gives all of them).
+        tick changed; else one flat list of atoms and numbers, in
+        sections that carry only what changed (crs_exec_view/2 gives all
+        of them). Nothing in it is term text that Python must parse:
+        states are integer codes, commands carry their numbers, events
+        come with their arguments' texts apart.
       - The execution state lives in a global variable (one per Id, of
         this thread) and is updated in place with nb_setarg/3 on the
         arguments that changed, so the skill's stages, goal and pending
         skills are not copied every tick (assert/retract or nb_setval
         would copy the whole term).
 
-    Reply format: sections separated by the character 0x1E (record
-    separator), the fields of a section by 0x1F (unit separator); writeq
-    text never holds either, so no escaping is needed.
+    Reply format: the list [Tick, Status, Reason | Sections], Status
+    running, success or fail, Reason '' unless fail (the text of the
+    reason term). Each section is a tag, a count N and N groups:
 
-      Tick US Status US Reason            always first; Reason '' unless fail
-      w US Skill US Phase {US Dir}        where: skill, phase, active dirs
-      s {US Dir US State}                 product state per direction
-      c {US Dir US Mode US Output US PLo US PHi US FLo US FHi}
-      o {US Dir US Output}                outputs alone (same mode, range)
-      e {US Event}                        events of this tick
+      w, Skill, Phase, N, Dir...          where: skill, phase, active dirs
+      s, N, Dir, State...                 product state per direction
+      c, N, Dir, Mode, Output, PLo, PHi, FLo, FHi...
+      o, N, Dir, Output...                outputs alone (same mode, range)
+      e, N, Kind, Text, K, Arg1..ArgK...  events of this tick
 
-    A section is present when its content changed in this tick: w, s and
-    c when the skill or the phase changed, s and o when only a state did,
-    e when there are events. Texts are those of crs_exec_info_json/2;
-    commands and outputs list the directions of the active stage.
+    State is the integer 4*F + P of the state [F,P] with the codes msl 0,
+    m 1, s 2, l 3 (state_code/2), or the state's text if it is not such
+    a pair. Skill, Phase, Text and the Args are atoms of the texts of
+    crs_exec_info_json/2 (an Arg as written inside its event). A section
+    is present when its content changed in this tick: w, s and c when
+    the skill or the phase changed, s and o when only a state did, e when
+    there are events. Commands and outputs list the directions of the
+    active stage.
 */
 
 %!  crs_exec_open(+TaskText, +Variant, -Id) is det.
@@ -809,17 +815,17 @@ quiet_dir(V, Inputs, D-cs(_, prims(Pos, Force), _, _, _, _), States0, [D-S|Rest]
     cs_step(V, Pos, Force, S0, In, S, _),
     S == S0.
 
-%!  crs_exec_view(+Id, -Text) is det.
+%!  crs_exec_view(+Id, -Reply) is det.
 %
-%   Every section of execution Id (the events are those of the last
-%   tick, or of the start).
+%   Every section of execution Id, in the list format of
+%   crs_exec_step/3 (the events are those of the last tick, or of the
+%   start).
 %
 %   @error existence_error(execution, Id)
 
-crs_exec_view(Id, Text) :-
+crs_exec_view(Id, Reply) :-
     rt_exec(Id, Exec),
-    view_sections(Exec, Sections),
-    atomic_list_concat(Sections, '\x1e\', Text).
+    view_sections(Exec, Reply).
 
 %!  crs_exec_close(+Id) is det.
 %
@@ -1001,9 +1007,9 @@ rt_patch_args([I|Is], Stored, New) :-
 
 %!  step_reply(+Exec0, +Exec, +Commands, -Reply) is det.
 %
-%   Reply is the tick number, or the sections of what changed from Exec0
-%   to Exec. Within one phase of one skill a command's mode and range
-%   stay, so a change of state sends the outputs alone (section o); a new
+%   Reply is the tick number, or the list of what changed from Exec0 to
+%   Exec. Within one phase of one skill a command's mode and range stay,
+%   so a change of state sends the outputs alone (section o); a new
 %   phase sends the commands whole.
 
 step_reply(Exec0, Exec, Commands, Reply) :-
@@ -1018,25 +1024,21 @@ step_reply(Exec0, Exec, Commands, Reply) :-
             States0 == States
         )
     ->  Reply = Tick
-    ;   head_section(Exec, Head),
+    ;   head_fields(Exec, Reply, F1),
         (   Where0 == Where
         ->  (   States0 == States
-            ->  Sections1 = Sections2
-            ;   states_section(Exec, S),
-                outputs_section(Commands, O),
-                Sections1 = [S, O|Sections2]
+            ->  F1 = F3
+            ;   states_fields(Exec, F1, F2),
+                outputs_fields(Commands, F2, F3)
             )
-        ;   where_section(Exec, W),
-            states_section(Exec, S),
-            commands_section(Commands, C),
-            Sections1 = [W, S, C|Sections2]
+        ;   where_fields(Exec, F1, F2a),
+            states_fields(Exec, F2a, F2),
+            commands_fields(Commands, F2, F3)
         ),
         (   TEvs == []
-        ->  Sections2 = []
-        ;   events_section(Exec, E),
-            Sections2 = [E]
-        ),
-        atomic_list_concat([Head|Sections1], '\x1e\', Reply)
+        ->  F3 = []
+        ;   events_fields(Exec, F3, [])
+        )
     ).
 
 %!  cur_view(+Cur, -Where, -States) is det.
@@ -1050,79 +1052,104 @@ cur_view(cur(Skill, _, _, _, Phase, States0, _), Skill-Phase, States) :-
     msort(States0, States).
 cur_view(Cur, Cur, []).
 
-%!  view_sections(+Exec, -Sections) is det.
+%!  view_sections(+Exec, -Reply) is det.
 %
 %   Every section of Exec: head, where (w), states (s), commands (c) and
-%   events (e), as atoms.
+%   events (e), as one list.
 
-view_sections(Exec, [Head, W, S, C, E]) :-
-    head_section(Exec, Head),
-    where_section(Exec, W),
-    states_section(Exec, S),
+view_sections(Exec, Reply) :-
+    head_fields(Exec, Reply, F1),
+    where_fields(Exec, F1, F2),
+    states_fields(Exec, F2, F3),
     exec_commands(Exec, Commands),
-    commands_section(Commands, C),
-    events_section(Exec, E).
+    commands_fields(Commands, F3, F4),
+    events_fields(Exec, F4, []).
 
-%!  head_section(+Exec, -Head) is det.
+%!  head_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The head section `Tick US Status US Reason` of Exec; Reason is ''
-%   unless the status is fail.
+%   The head `Tick, Status, Reason` of Exec (a difference list ending in
+%   Tail); Reason is '' unless the status is fail.
 
-head_section(Exec, Head) :-
+head_fields(Exec, [Tick, ST, Reason|Tail], Tail) :-
     Exec = exec(_, _, _, _, Tick, _, _, Status),
     status_parts(Status, ST, Reason0),
     (   Reason0 == null
     ->  Reason = ''
-    ;   Reason = Reason0
-    ),
-    atomic_list_concat([Tick, ST, Reason], '\x1f\', Head).
+    ;   atom_string(Reason, Reason0)
+    ).
 
-%!  where_section(+Exec, -Section) is det.
+%!  where_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The section `w US Skill US Phase {US Dir}` of Exec, with the
+%   The section `w, Skill, Phase, N, Dir...` of Exec, with the N
 %   directions the next tick steps.
 
-where_section(Exec, Section) :-
+where_fields(Exec, [w, Sk, Ph, N|Dirs], Tail) :-
     exec_where(Exec, Skill, Phase),
     exec_active(Exec, Active),
     term_text(Skill, SkT),
     phase_text(Phase, PT),
-    pairs_keys(Active, Dirs),
-    atomic_list_concat([w, SkT, PT|Dirs], '\x1f\', Section).
+    atom_string(Sk, SkT),
+    atom_string(Ph, PT),
+    pairs_keys(Active, Keys),
+    length(Keys, N),
+    append(Keys, Tail, Dirs).
 
-%!  states_section(+Exec, -Section) is det.
+%!  states_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The section `s {US Dir US State}` of Exec.
+%   The section `s, N, Dir, State...` of Exec (state_code/2).
 
-states_section(Exec, Section) :-
+states_fields(Exec, [s, N|Fields], Tail) :-
     exec_states(Exec, States),
-    foldl(state_fields, States, Fields, []),
-    atomic_list_concat([s|Fields], '\x1f\', Section).
+    length(States, N),
+    foldl(state_fields, States, Fields, Tail).
 
 %!  state_fields(+DirState, -Fields, ?Tail) is det.
 %
 %   Fields (a difference list ending in Tail) of `Dir-State`: Dir and the
-%   state text.
+%   state's code.
 
-state_fields(D-S, [D, T|Fs], Fs) :-
-    state_text(S, T).
+state_fields(D-S, [D, C|Fs], Fs) :-
+    state_code(S, C).
 
-%!  commands_section(+Commands, -Section) is det.
+%!  state_code(+State, -Code) is det.
 %
-%   The section `c {US Dir US Mode US Output US PLo US PHi US FLo US FHi}`
-%   of Commands (m, N).
+%   Code is the integer 4*F + P of a state [F,P] of primitive states
+%   (prim_state_code/2), else the state's text as an atom.
 
-commands_section(Commands, Section) :-
-    foldl(command_fields, Commands, Fields, []),
-    atomic_list_concat([c|Fields], '\x1f\', Section).
+state_code(State, Code) :-
+    (   State = [F, P],
+        prim_state_code(F, FC),
+        prim_state_code(P, PC)
+    ->  Code is 4*FC + PC
+    ;   state_text(State, T),
+        atom_string(Code, T)
+    ).
 
-%!  outputs_section(+Commands, -Section) is det.
+%!  prim_state_code(?State, ?Code) is semidet.
 %
-%   The section `o {US Dir US Output}` of Commands.
+%   Code 0-3 of the primitive states msl, m, s and l in state codes.
 
-outputs_section(Commands, Section) :-
-    foldl(output_fields, Commands, Fields, []),
-    atomic_list_concat([o|Fields], '\x1f\', Section).
+prim_state_code(msl, 0).
+prim_state_code(m, 1).
+prim_state_code(s, 2).
+prim_state_code(l, 3).
+
+%!  commands_fields(+Commands, -Fields, ?Tail) is det.
+%
+%   The section `c, N, Dir, Mode, Output, PLo, PHi, FLo, FHi...` of
+%   Commands (m, N).
+
+commands_fields(Commands, [c, N|Fields], Tail) :-
+    length(Commands, N),
+    foldl(command_fields, Commands, Fields, Tail).
+
+%!  outputs_fields(+Commands, -Fields, ?Tail) is det.
+%
+%   The section `o, N, Dir, Output...` of Commands.
+
+outputs_fields(Commands, [o, N|Fields], Tail) :-
+    length(Commands, N),
+    foldl(output_fields, Commands, Fields, Tail).
 
 %!  output_fields(+Command, -Fields, ?Tail) is det.
 %
@@ -1139,14 +1166,43 @@ output_fields(D-cmd(_, O, _), [D, O|Fs], Fs).
 command_fields(D-cmd(M, O, range(PLo, PHi, FLo, FHi)),
                [D, M, O, PLo, PHi, FLo, FHi|Fs], Fs).
 
-%!  events_section(+Exec, -Section) is det.
+%!  events_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The section `e {US Event}` of the events of the last tick of Exec.
+%   The section `e, N, Kind, Text, K, Arg1..ArgK...` of the N events of
+%   the last tick of Exec.
 
-events_section(Exec, Section) :-
+events_fields(Exec, [e, N|Fields], Tail) :-
     exec_tick_events(Exec, Evs),
-    maplist(event_text, Evs, Texts),
-    atomic_list_concat([e|Texts], '\x1f\', Section).
+    length(Evs, N),
+    foldl(event_fields, Evs, Fields, Tail).
+
+%!  event_fields(+Event, -Fields, ?Tail) is det.
+%
+%   Fields (a difference list ending in Tail) of the event `ev(_, E)`:
+%   its functor name, its text, its arity K and the texts of its K
+%   arguments, each as written inside E (priority 999).
+
+event_fields(ev(T, E), [Kind, Text, K|Args], Tail) :-
+    event_text(ev(T, E), TextS),
+    atom_string(Text, TextS),
+    (   compound(E)
+    ->  compound_name_arguments(E, Kind, EArgs)
+    ;   Kind = E,
+        EArgs = []
+    ),
+    length(EArgs, K),
+    foldl(arg_field, EArgs, Args, Tail).
+
+%!  arg_field(+Arg, -Fields, ?Tail) is det.
+%
+%   Fields (a difference list ending in Tail) of one event argument: its
+%   text as an atom, written as inside a compound term.
+
+arg_field(Arg, [A|Fs], Fs) :-
+    with_output_to(string(S),
+                   write_term(Arg, [quoted(true), numbervars(true), module(crs),
+                                    priority(999)])),
+    atom_string(A, S).
 
                  /*******************************
                  *        KNOWLEDGE BASE        *

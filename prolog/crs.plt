@@ -121,15 +121,27 @@ test(override_reaches_exec_ranges) :-
                  *     REAL-TIME EXECUTION API  *
                  *******************************/
 
-sections(Atom, Sections) :-
-    split_string(Atom, "\x1e\", "", Parts),
-    maplist(fields, Parts, Sections).
+%   sections(+Reply, -Head, -Sections): the list reply of crs_exec_step/3
+%   split into its head [Tick, Status, Reason] and Tag-Items sections.
 
-fields(Part, Fields) :-
-    split_string(Part, "\x1f\", "", Fields).
+sections([Tick, St, Reason|Rest], [Tick, St, Reason], Sections) :-
+    phrase(sections(Sections), Rest).
 
-section(Tag, Sections, Fields) :-
-    memberchk([Tag|Fields], Sections).
+sections([Tag-Items|Ss]) --> section_(Tag, Items), !, sections(Ss).
+sections([]) --> [].
+
+section_(w, [Sk, Ph|Dirs]) --> [w, Sk, Ph, N], { length(Dirs, N) }, Dirs.
+section_(s, Items) --> [s, N], { M is 2*N, length(Items, M) }, Items.
+section_(c, Items) --> [c, N], { M is 7*N, length(Items, M) }, Items.
+section_(o, Items) --> [o, N], { M is 2*N, length(Items, M) }, Items.
+section_(e, Evs) --> [e, N], { length(Evs, N) }, events_(Evs).
+
+events_([ev(Kind, Text, Args)|Evs]) -->
+    [Kind, Text, K], { length(Args, K) }, Args, events_(Evs).
+events_([]) --> [].
+
+section(Tag, Sections, Items) :-
+    memberchk(Tag-Items, Sections).
 
 test(input_code_roundtrip) :-
     crs_input_code([d1, d2, d3], [less, suit, more], [more, less, suit], Code),
@@ -152,43 +164,52 @@ test(exec_view_sections) :-
     crs_exec_open(peg_in_hole, new, Id),
     crs_exec_view(Id, V),
     crs_exec_close(Id),
-    sections(V, Ss),
-    Ss = [["0", "running", ""]|_],
-    assertion(section("w", Ss, ["touch(d2)", "approach_to(d2)", "d2"])),
-    assertion(section("s", Ss, ["d2", "[msl,msl]"])),
-    section("c", Ss, ["d2", "position", "hold", PLo, _, _, _]),
-    number_string(N, PLo),
-    assertion(float(N)),
-    section("e", Ss, Evs),
-    assertion(Evs == ["skill_start(touch(d2))", "stage_start(approach_to(d2))"]).
+    sections(V, Head, Ss),
+    assertion(Head == [0, running, '']),
+    assertion(section(w, Ss, ['touch(d2)', 'approach_to(d2)', d2])),
+    assertion(section(s, Ss, [d2, 0])),                 % [msl,msl]
+    section(c, Ss, [d2, position, hold, PLo, _, _, _]),
+    assertion(float(PLo)),
+    section(e, Ss, Evs),
+    assertion(Evs == [ev(skill_start, 'skill_start(touch(d2))', ['touch(d2)']),
+                      ev(stage_start, 'stage_start(approach_to(d2))', ['approach_to(d2)'])]).
 
 test(exec_step_reply_only_what_changed) :-
     crs_exec_open('touch(d2)', new, Id),
     crs_input_code([d2], [less], [more], C),
     crs_exec_step(Id, C, R1),
-    sections(R1, S1),
-    assertion(S1 = [["1", "running", ""], ["s", "d2", "[l,m]"], ["o", "d2", "down"]]),
+    assertion(R1 == [1, running, '', s, 1, d2, 13, o, 1, d2, down]),  % [l,m]
     crs_exec_step(Id, C, R2),
     assertion(R2 == 2),
     crs_input_code([d2], [less], [suit], C2),
     crs_exec_step(Id, C2, R3),
-    sections(R3, S3),
-    assertion(S3 = [["3", "running", ""], ["s", "d2", "[msl,msl]"], ["o", "d2", "hold"]]),
+    assertion(R3 == [3, running, '', s, 1, d2, 0, o, 1, d2, hold]),   % [msl,msl]
     crs_exec_step(Id, C2, R4),
-    sections(R4, S4),
-    assertion(section("w", S4, ["touch(d2)", "touch_to(d2)", "d2"])),
-    assertion(section("c", S4, ["d2", "force", _, _, _, _, _])),
-    section("e", S4, [E|_]),
-    assertion(sub_string(E, 0, _, _, "switch(approach_to(d2),touch_to(d2)")),
+    sections(R4, _, S4),
+    assertion(section(w, S4, ['touch(d2)', 'touch_to(d2)', d2])),
+    assertion(section(c, S4, [d2, force, _, _, _, _, _])),
+    section(e, S4, [ev(Kind, Text, [From, To|_])|_]),
+    assertion(Kind-From-To == switch-'approach_to(d2)'-'touch_to(d2)'),
+    assertion(sub_atom(Text, 0, _, _, 'switch(approach_to(d2),touch_to(d2)')),
     crs_input_code([d2], [suit], [suit], C3),
     crs_exec_step(Id, C3, _),
     crs_exec_step(Id, C3, R6),
-    sections(R6, S6),
-    assertion(S6 = [["6", "success", ""], ["w", "none", "none"], ["s"], ["c"], ["e"|_]]),
+    sections(R6, H6, S6),
+    assertion(H6 == [6, success, '']),
+    assertion(S6 = [w-[none, none], s-[], c-[], e-[_|_]]),
     crs_exec_step(Id, C3, R7),
     assertion(R7 == 6),
     crs_exec_close(Id),
     crs_exec_close(Id).
+
+test(state_codes) :-
+    forall(( member(F, [msl, m, s, l]), member(P, [msl, m, s, l]) ),
+           ( crs:state_code([F, P], C),
+             crs:prim_state_code(F, FC),
+             crs:prim_state_code(P, PC),
+             assertion(C =:= 4*FC + PC) )),
+    crs:state_code(none, T),
+    assertion(T == none).
 
 test(exec_step_state_equals_exec_tick,
      [forall(( member(Task, [peg_in_hole, 'fit(d1,d2)']),

@@ -138,6 +138,18 @@ def test_bad_inputs_name_the_parameter(session: Session, dirs: list[str], f: lis
 
 def test_apply_reply_rejects_unknown_sections() -> None:
     with pytest.raises(Exception, match="unknown section"):
-        apply_reply(None, "1\x1frunning\x1f\x1ez\x1f1")
+        apply_reply(None, [1, "running", "", "z", 1])
     with pytest.raises(Exception, match="without its command"):
-        apply_reply(None, "1\x1frunning\x1f\x1eo\x1fd2\x1fup")
+        apply_reply(None, [1, "running", "", "o", 1, "d2", "up"])
+    with pytest.raises(Exception, match="malformed"):
+        apply_reply(None, [1, "running", "", "s", 2, "d2", 0])
+    with pytest.raises(Exception, match="bad reply head"):
+        apply_reply(None, ["1", "running", ""])
+
+
+def test_reply_states_are_codes_events_come_apart() -> None:
+    info = apply_reply(None, [4, "running", "", "s", 1, "d2", 9,
+                              "e", 1, "switch", "switch(a,b,[d2-[s,m]])", 3, "a", "b", "[d2-[s,m]]"])
+    assert info.states == {"d2": "[s,m]"}
+    assert info.events == ("switch(a,b,[d2-[s,m]])",)
+    assert info.event_terms == (("switch", "a", "b", "[d2-[s,m]]"),)
