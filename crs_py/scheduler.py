@@ -157,6 +157,9 @@ class Scheduler:
         self.events: list[tuple[float, str]] = []
         self.peak_force_n = 0.0
         self._ranges: dict[str, tuple[float, float, float, float]] = {}
+        # The Sensor's keys of each direction, built once for the per-tick loop.
+        self._force_key = {d: f"{d}/force" for d in DIRECTIONS}
+        self._pos_key = {d: f"{d}/position" for d in DIRECTIONS}
 
     # ----------------------------------------------------------------- run
 
@@ -316,23 +319,34 @@ class Scheduler:
         commands = info.commands
         self._apply_ranges(commands)
         status = info.status
+        force_key, pos_key = self._force_key, self._pos_key
+        # The robot commands are rebuilt only when the executor's commands
+        # (the same dict while they do not change) or the hold change.
+        cmds_of: tuple[Mapping[str, DirCommand], bool] | None = None
+        robot_cmds: dict[str, dict[str, Any]] = {}
         try:
             while status == "running":
                 t_s = cell.world.time_s
                 self._check_time(t_s, live)
                 reading = cell.sensor.read()
                 if reading.valid:
-                    self.peak_force_n = max(self.peak_force_n, reading.force_magnitude_n)
+                    magnitude = reading.force_magnitude_n
+                    if magnitude > self.peak_force_n:
+                        self.peak_force_n = magnitude
                     dirs = info.active or tuple(commands)
                     q = reading.qualitative
-                    f_in = [q[f"{d}/force"] for d in dirs]
-                    p_in = [q[f"{d}/position"] for d in dirs]
+                    f_in = [q[force_key[d]] for d in dirs]
+                    p_in = [q[pos_key[d]] for d in dirs]
                     info = handle.tick(dirs, f_in, p_in)
-                    commands = info.commands
-                    self._apply_ranges(commands)
+                    if info.commands is not commands:
+                        commands = info.commands
+                        self._apply_ranges(commands)
                     status = info.status
                     self._process_changes(info, cell.world.time_s, live)
-                robot_cmds = self._robot_commands(commands, hold=not reading.valid or status != "running")
+                hold = not reading.valid or status != "running"
+                if cmds_of is None or cmds_of[0] is not commands or cmds_of[1] != hold:
+                    robot_cmds = self._robot_commands(commands, hold=hold)
+                    cmds_of = (commands, hold)
                 cell.robot.command(robot_cmds, reading)
                 cell.library.advance()
                 if self.trace_on or self.observer is not None:

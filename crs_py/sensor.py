@@ -92,7 +92,8 @@ class SensorReading:
     @property
     def force_magnitude_n(self) -> float:
         """Magnitude of the contact force, N."""
-        return float(np.linalg.norm(self.F_Tool_T[:3]))
+        fx, fy, fz = self.F_Tool_T[:3].tolist()
+        return math.sqrt(fx * fx + fy * fy + fz * fz)
 
 
 class Sensor:

@@ -55,12 +55,12 @@ class TickRecord:
             process: The control skill (or controller phase) driving the tick.
             states: Per direction, the automaton state, if any.
         """
-        p = reading.p_TTool_T
-        F = reading.F_Tool_T
+        px, py, pz = reading.p_TTool_T.tolist()
+        fx, fy, fz, tx, ty, tz = reading.F_Tool_T.tolist()
         return cls(
             t_s=t_s,
-            p_TTool_T=(float(p[0]), float(p[1]), float(p[2])),
-            F_Tool_T=(float(F[0]), float(F[1]), float(F[2]), float(F[3]), float(F[4]), float(F[5])),
+            p_TTool_T=(px, py, pz),
+            F_Tool_T=(fx, fy, fz, tx, ty, tz),
             qualitative=dict(reading.qualitative),
             commands={d: dict(c) for d, c in commands.items()},
             process=process,

@@ -48,10 +48,11 @@ def test_bench_checks_variant_and_ticks() -> None:
 CRS_KEYS = ("crs_tick_us", "scripted_tick_us", "physics_tick_us", "crs_share_us",
             "prolog_call_us", "sensor_us", "command_us", "advance_us",
             "crs_ticks_per_s", "scripted_ticks_per_s", "physics_ticks_per_s",
-            "ratio_crs_to_scripted", "ratio_crs_to_physics", "ratio_scripted_to_physics")
+            "ratio_crs_to_scripted", "ratio_crs_to_physics", "ratio_scripted_to_physics",
+            "crs_share_to_physics", "realtime_factor")
 
 
-@pytest.mark.parametrize("argv", [["bench"], ["bench", "crs", "--phase", "contact"]])
+@pytest.mark.parametrize("argv", [["bench"], ["bench", "crs", "--phase", "contact", "--clock", "cpu"]])
 def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
     """Bare ``crs bench`` is the CRS-vs-scripted bench; a tiny real measurement, no timing goals."""
     proc = crs(*argv, "--json", "--ticks", "12", "--rounds", "2", timeout=300)
@@ -60,6 +61,7 @@ def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
     assert report["bench"] == "crs" and report["task"] == "peg_in_hole"
     assert report["ticks"] == 12 and report["rounds"] == 2
     assert report["phase"] == ("fit" if len(argv) == 1 else "contact")
+    assert report["clock"] == ("wall" if len(argv) == 1 else "cpu")
     for key in CRS_KEYS:
         assert report[key] > 0, key
     # The parts and the share add up to the CRS tick; the ratio is the ratio of the ticks.
@@ -67,11 +69,18 @@ def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
     assert abs(parts - report["crs_tick_us"]) < 0.5
     assert abs(report["ratio_crs_to_scripted"]
                - report["crs_tick_us"] / report["scripted_tick_us"]) < 1e-3
+    assert abs(report["ratio_crs_to_physics"]
+               - report["crs_tick_us"] / report["physics_tick_us"]) < 1e-3
+    assert abs(report["crs_share_to_physics"]
+               - report["crs_share_us"] / report["physics_tick_us"]) < 1e-3
+    # Simulated seconds per second of the loop: one 4 ms period per CRS tick.
+    assert abs(report["realtime_factor"] * report["crs_tick_us"] * 1e-6 - 1.0 / report["control_hz"]) < 1e-5
     assert report["prolog_call_us"] < report["crs_share_us"]
     # A difference of two noisy means (it may be negative over 12 ticks).
     assert abs(report["crs_share_diff_us"]
                - (report["crs_tick_us"] - report["scripted_tick_us"])) < 0.5
-    assert set(report["goals_met"]) == {"ratio_crs_to_scripted", "crs_share_us"}
+    assert set(report["goals_met"]) == {"ratio_crs_to_scripted", "crs_share_us",
+                                        "ratio_crs_to_physics", "crs_share_to_physics"}
     # Each controller timed its 12 ticks, alternating, in runs of the same seed.
     for who in ("crs", "scripted"):
         runs = [r for r in report["runs"] if r["controller"] == who]

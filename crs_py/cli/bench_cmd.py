@@ -3,7 +3,7 @@
 Variants are subcommands of ``bench`` (register more in :data:`VARIANTS`):
 
 - ``crs bench [crs] [--json] [--ticks N] [--rounds R] [--fsa new|legacy]
-  [--phase fit|contact] [--set key=value ...]`` (the default): ticks per second and microseconds
+  [--phase fit|contact] [--clock wall|cpu] [--set key=value ...]`` (the default): ticks per second and microseconds
   per tick in contact of the full CRS loop, of the scripted baseline on the
   same scenario and seed, and of bare physics; the CRS share of a tick and
   the ratios, against the goals (see :func:`crs_sim.bench.bench_crs` and
@@ -51,6 +51,9 @@ def _crs_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--phase", choices=("fit", "contact"), default="fit",
                         help="ticks timed: fit = sliding while pressing (default), "
                              "contact = every tick in contact")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="time with the wall clock (default) or the thread's CPU time "
+                             "(for a machine shared with other work)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE", help="scenario parameter (see docs/scenarios.md)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
@@ -101,7 +104,7 @@ def run_crs(args: argparse.Namespace) -> int:
 
     scenario = Scenario.from_overrides(args.overrides)
     result = bench_crs(scenario, ticks=args.ticks, rounds=args.rounds,
-                       variant=args.fsa, phase=args.phase)
+                       variant=args.fsa, phase=args.phase, clock=args.clock)
     d = result.to_dict()
     report: dict[str, Any] = {"bench": "crs", "physics_hz": scenario.physics_hz,
                               "seed": scenario.seed, "machine": _machine(), **d}
@@ -126,6 +129,12 @@ def run_crs(args: argparse.Namespace) -> int:
           f"(goal <= {d['goals']['crs_share_us_max']:g} us: "
           f"{'met' if met['crs_share_us'] else 'NOT met'}): "
           f"Prolog call {d['prolog_call_us']:.1f} us + scheduler {d['scheduler_us']:.1f} us")
+    print(f"CRS / bare physics = {d['ratio_crs_to_physics']:.3f} "
+          f"(goal <= {d['goals']['ratio_crs_to_physics_max']:g}: "
+          f"{'met' if met['ratio_crs_to_physics'] else 'NOT met'}); CRS share / bare physics = "
+          f"{d['crs_share_to_physics']:.3f} (goal <= {d['goals']['crs_share_to_physics_max']:g}: "
+          f"{'met' if met['crs_share_to_physics'] else 'NOT met'}); "
+          f"real-time factor {d['realtime_factor']:.2f} (simulated s per {d['clock']} s)")
     print(f"CRS loop parts: sensor {d['sensor_us']:.1f} us, robot command {d['command_us']:.1f} us, "
           f"physics {d['advance_us']:.1f} us; CRS tick - scripted tick = "
           f"{d['crs_share_diff_us']:.1f} us")

@@ -108,13 +108,14 @@ class Rate:
         }
 
 
-def _bare_steps_per_s(client: int, steps: int) -> float:
-    """Bare ``stepSimulation`` rate on ``client`` over ``steps`` steps."""
+def _bare_steps_per_s(client: int, steps: int,
+                      clock: Callable[[], float] = time.perf_counter) -> float:
+    """Bare ``stepSimulation`` rate on ``client`` over ``steps`` steps (by ``clock``)."""
     step = p.stepSimulation
-    t0 = time.perf_counter()
+    t0 = clock()
     for _ in range(steps):
         step(physicsClientId=client)
-    return steps / max(time.perf_counter() - t0, 1e-9)
+    return steps / max(clock() - t0, 1e-9)
 
 
 def _free_command(k: int) -> dict[str, dict[str, Any]]:
@@ -218,10 +219,17 @@ def bench_sim(scenario: Scenario | None = None, ticks: int = 2000) -> dict[str, 
                  #  bench_crs: the CRS loop against the scripted baseline
                  # ------------------------------------------------------------
 
-#: Goals of the CRS loop (issue 4 part 5): at most this times the scripted
-#: loop's tick, and at most this CRS share of a tick, us.
+#: Goals of the CRS loop: at most this times the scripted loop's tick, and
+#: at most this CRS share of a tick, us (issue 4); at most this times the
+#: bare physics tick, and a CRS share of at most this fraction of it (issue 12).
 GOAL_RATIO_CRS_TO_SCRIPTED = 1.5
 GOAL_CRS_SHARE_US = 100.0
+GOAL_RATIO_CRS_TO_PHYSICS = 1.5
+GOAL_CRS_SHARE_TO_PHYSICS = 0.1
+#: The clocks ``bench_crs`` can time with: the wall clock (the default) and
+#: the CPU time of the calling thread (less sensitive to other processes on
+#: a shared machine; a reading costs about 0.5-2 us, the wall clock's 0.1-0.3 us).
+CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.thread_time}
 #: Runs (seeds seed, seed+1, ...) a controller may take to gather its ticks.
 MAX_RUNS = 12
 
@@ -241,10 +249,10 @@ class _Timed:
     Every other attribute is the target's. Costs about 0.4 us a call.
     """
 
-    def __init__(self, target: Any, method: str, acc: list[float]) -> None:
+    def __init__(self, target: Any, method: str, acc: list[float],
+                 clock: Callable[[], float] = time.perf_counter) -> None:
         self._target = target
         fn = getattr(target, method)
-        clock = time.perf_counter
 
         def timed(*args: Any, **kwargs: Any) -> Any:
             t0 = clock()
@@ -272,7 +280,9 @@ class _TickClock:
     """
 
     def __init__(self, target: int, select: Callable[["TickRecord"], bool],
-                 parts: dict[str, list[float]] | None = None, stop_when_left: bool = False) -> None:
+                 parts: dict[str, list[float]] | None = None, stop_when_left: bool = False,
+                 clock: Callable[[], float] = time.perf_counter) -> None:
+        self.clock = clock
         self.target = target
         self.select = select
         self.stop_when_left = stop_when_left
@@ -285,7 +295,7 @@ class _TickClock:
         self._snap = {name: 0.0 for name in self.parts}
 
     def __call__(self, world: "World", rec: "TickRecord") -> None:
-        t = time.perf_counter()
+        t = self.clock()
         snap = {name: acc[0] for name, acc in self.parts.items()}
         self.ticks += 1
         if self.select(rec):
@@ -299,7 +309,7 @@ class _TickClock:
         self._snap = snap
         if self.contact_ticks >= self.target:
             raise _Enough
-        self._last = time.perf_counter()
+        self._last = self.clock()
 
 
 @dataclass(frozen=True)
@@ -347,6 +357,7 @@ class CrsBench:
         prolog_call_us: The bridge call to ``crs_exec_step/3`` (Prolog and
             the bridge's conversions), per tick.
         runs: Every run, in order.
+        clock: ``"wall"`` or ``"cpu"`` (:data:`CLOCKS`).
     """
 
     task: str
@@ -364,6 +375,7 @@ class CrsBench:
     advance_us: float
     prolog_call_us: float
     runs: tuple[BenchRun, ...] = field(default_factory=tuple)
+    clock: str = "wall"
 
     @property
     def crs_share_us(self) -> float:
@@ -390,6 +402,24 @@ class CrsBench:
         """CRS tick over scripted tick (goal <= :data:`GOAL_RATIO_CRS_TO_SCRIPTED`)."""
         return self.crs_tick_us / self.scripted_tick_us
 
+    @property
+    def ratio_crs_to_physics(self) -> float:
+        """CRS tick over bare physics tick (goal <= :data:`GOAL_RATIO_CRS_TO_PHYSICS`)."""
+        return self.crs_tick_us / self.physics_tick_us
+
+    @property
+    def crs_share_to_physics(self) -> float:
+        """CRS share over bare physics tick (goal <= :data:`GOAL_CRS_SHARE_TO_PHYSICS`)."""
+        return self.crs_share_us / self.physics_tick_us
+
+    @property
+    def realtime_factor(self) -> float:
+        """Simulated seconds per second of the CRS loop: one control period over the CRS tick.
+
+        With ``clock="cpu"``, per second of CPU time of the loop.
+        """
+        return 1e6 / (self.control_hz * self.crs_tick_us)
+
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready numbers (us rounded to 0.1, ratios to 1e-4)."""
         us = {
@@ -405,7 +435,9 @@ class CrsBench:
             "advance_us": self.advance_us,
         }
         ratio = self.ratio_crs_to_scripted
+        to_physics, share = self.ratio_crs_to_physics, self.crs_share_to_physics
         return {
+            "clock": self.clock,
             "task": self.task,
             "variant": self.variant,
             "phase": self.phase,
@@ -418,12 +450,18 @@ class CrsBench:
             "scripted_ticks_per_s": round(1e6 / self.scripted_tick_us, 1),
             "physics_ticks_per_s": round(1e6 / self.physics_tick_us, 1),
             "ratio_crs_to_scripted": round(ratio, 4),
-            "ratio_crs_to_physics": round(self.crs_tick_us / self.physics_tick_us, 4),
+            "ratio_crs_to_physics": round(to_physics, 4),
             "ratio_scripted_to_physics": round(self.scripted_tick_us / self.physics_tick_us, 4),
+            "crs_share_to_physics": round(share, 4),
+            "realtime_factor": round(self.realtime_factor, 3),
             "goals": {"ratio_crs_to_scripted_max": GOAL_RATIO_CRS_TO_SCRIPTED,
-                      "crs_share_us_max": GOAL_CRS_SHARE_US},
+                      "crs_share_us_max": GOAL_CRS_SHARE_US,
+                      "ratio_crs_to_physics_max": GOAL_RATIO_CRS_TO_PHYSICS,
+                      "crs_share_to_physics_max": GOAL_CRS_SHARE_TO_PHYSICS},
             "goals_met": {"ratio_crs_to_scripted": ratio <= GOAL_RATIO_CRS_TO_SCRIPTED,
-                          "crs_share_us": self.crs_share_us <= GOAL_CRS_SHARE_US},
+                          "crs_share_us": self.crs_share_us <= GOAL_CRS_SHARE_US,
+                          "ratio_crs_to_physics": to_physics <= GOAL_RATIO_CRS_TO_PHYSICS,
+                          "crs_share_to_physics": share <= GOAL_CRS_SHARE_TO_PHYSICS},
             "runs": [dataclasses.asdict(r) for r in self.runs],
         }
 
@@ -486,6 +524,7 @@ def bench_crs(
     rounds: int = 3,
     variant: str = "new",
     phase: str = "fit",
+    clock: str = "wall",
 ) -> CrsBench:
     """Time the CRS loop and the scripted baseline on peg_in_hole, in contact.
 
@@ -518,9 +557,12 @@ def bench_crs(
         variant: Automaton variant of the CRS run.
         phase: ``"fit"`` (sliding while pressing) or ``"contact"`` (every
             tick in contact: touch, fit and insert).
+        clock: ``"wall"`` or ``"cpu"`` (:data:`CLOCKS`): what every time is
+            measured with, the bare physics too.
 
     Raises:
-        InputError: ``ticks < 1``, ``rounds`` not in 1..ticks, or an unknown phase.
+        InputError: ``ticks < 1``, ``rounds`` not in 1..ticks, or an unknown
+            phase or clock.
         SimError: A controller reached no tick to time in :data:`MAX_RUNS` runs.
     """
     from crs_py.kb import part_facts
@@ -534,6 +576,9 @@ def bench_crs(
         raise InputError(f"--rounds must be between 1 and --ticks ({ticks}), got {rounds}")
     if phase not in PHASES:
         raise InputError(f"--phase must be one of {', '.join(PHASES)}, got {phase!r}")
+    if clock not in CLOCKS:
+        raise InputError(f"--clock must be one of {', '.join(CLOCKS)}, got {clock!r}")
+    now = CLOCKS[clock]
     scenario = scenario if scenario is not None else Scenario()
     with Session() as session:
         fit_stages = frozenset(str(x) for x in session.fsa("fit(d1,d2)", variant).get("stages", ()))
@@ -557,16 +602,16 @@ def bench_crs(
             facts = part_facts(run_scenario, session)
             cell = Cell(run_scenario, kb=facts)
             try:
-                cell.sensor = cast(Any, _Timed(cell.sensor, "read", accs["sensor"]))
-                cell.robot = cast(Any, _Timed(cell.robot, "command", accs["command"]))
-                cell.library = cast(Any, _Timed(cell.library, "advance", accs["advance"]))
-                timed_session = cast("Session", _Timed(session, "call", accs["prolog"]))
+                cell.sensor = cast(Any, _Timed(cell.sensor, "read", accs["sensor"], now))
+                cell.robot = cast(Any, _Timed(cell.robot, "command", accs["command"], now))
+                cell.library = cast(Any, _Timed(cell.library, "advance", accs["advance"], now))
+                timed_session = cast("Session", _Timed(session, "call", accs["prolog"], now))
                 sched = Scheduler(timed_session, cell, variant=variant, trace=False, observer=clock)
                 try:
                     result = sched.run("peg_in_hole")
                 except _Enough:
                     bare.append(_bare_steps_per_s(cell.world.client,
-                                                  max(clock.contact_ticks, 50) * n))
+                                                  max(clock.contact_ticks, 50) * n, now))
                     raise
                 return clock.ticks, result.reason
             finally:
@@ -583,10 +628,10 @@ def bench_crs(
         want = ticks // rounds + (1 if r < ticks % rounds else 0)
         what = "in the fit phase in contact" if in_phase else "in contact"
         _gather("scripted", want, scenario.seed, run_scripted_once,
-                lambda w: _TickClock(w, scripted_select, stop_when_left=in_phase),
+                lambda w: _TickClock(w, scripted_select, stop_when_left=in_phase, clock=now),
                 scripted_totals, runs, next_seed, what)
         _gather("crs", want, scenario.seed, run_crs_once,
-                lambda w: _TickClock(w, crs_select, accs, stop_when_left=in_phase),
+                lambda w: _TickClock(w, crs_select, accs, stop_when_left=in_phase, clock=now),
                 crs_totals, runs, next_seed, what)
     if not bare:
         raise SimError("bench: no CRS run stopped in contact, so bare physics was not timed")
@@ -607,4 +652,5 @@ def bench_crs(
         advance_us=per["advance"],
         prolog_call_us=per["prolog"],
         runs=tuple(runs),
+        clock=clock,
     )
