@@ -119,6 +119,9 @@ class ArmKinematics:
         # differences).
         self._p_LF = [0.0, 0.0, 0.0]
         self._damping2 = DLS_DAMPING * DLS_DAMPING * np.eye(6)
+        # The damped pseudo-inverse of the last Jacobian, rows as lists (see track).
+        self._J_dls: list[list[float]] | None = None
+        self.jacobians = 0
         self._closed = False
 
     def pose(self, q: list[float]) -> PoseTuple:
@@ -140,13 +143,23 @@ class ArmKinematics:
                                        physicsClientId=self.client)
         return np.array(lin + ang)
 
+    def dls_inverse(self, q: list[float]) -> list[list[float]]:
+        """The damped pseudo-inverse ``J^T (J J^T + lambda^2 I)^-1`` of the Jacobian at q (rows)."""
+        J = self.jacobian(q)
+        self.jacobians += 1
+        return (J.T @ np.linalg.inv(J @ J.T + self._damping2)).tolist()
+
     def track(self, X_BF: Mat, q: list[float], pose_q: PoseTuple) -> tuple[list[float], PoseTuple] | None:
         """Differential IK: joints near ``q`` that put the flange at ``X_BF``, or None.
 
         Damped-least-squares steps ``dq = J^T (J J^T + lambda^2 I)^-1 e`` from
         ``q``, whose flange pose ``pose_q`` the caller knows, each followed by
         forward kinematics; stops once the residual is under
-        :data:`TRACK_POS_TOL_M` and :data:`TRACK_ROT_TOL_RAD`.
+        :data:`TRACK_POS_TOL_M` and :data:`TRACK_ROT_TOL_RAD`. The first step
+        reuses the damped pseudo-inverse of the last call (the joints move by
+        about 1e-4 rad a tick, so it is off by about that fraction, and the
+        residual of a 0.1 mm step by about 10 nm); a step that leaves more
+        than the tolerance computes it anew at the new joints.
 
         Args:
             X_BF: Target flange pose in the base frame.
@@ -167,12 +180,15 @@ class ArmKinematics:
             return None
         lower, upper = self.lower, self.upper
         tol_p2, tol_r2 = TRACK_POS_TOL_M * TRACK_POS_TOL_M, TRACK_ROT_TOL_RAD * TRACK_ROT_TOL_RAD
-        for _ in range(DLS_MAX_STEPS):
+        M = self._J_dls
+        for k in range(DLS_MAX_STEPS):
             if e[0] * e[0] + e[1] * e[1] + e[2] * e[2] <= tol_p2 and e[3] * e[3] + e[4] * e[4] + e[5] * e[5] <= tol_r2:
                 return q, pose_q
-            J = self.jacobian(q)
-            dq = (J.T @ np.linalg.solve(J @ J.T + self._damping2, e)).tolist()
-            q = [qj + d for qj, d in zip(q, dq)]
+            if M is None or k > 0:
+                M = self._J_dls = self.dls_inverse(q)
+            e0, e1, e2, e3, e4, e5 = e
+            q = [qj + r[0] * e0 + r[1] * e1 + r[2] * e2 + r[3] * e3 + r[4] * e4 + r[5] * e5
+                 for qj, r in zip(q, M)]
             for k in range(len(q)):
                 if not lower[k] <= q[k] <= upper[k]:
                     return None
