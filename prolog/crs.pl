@@ -810,10 +810,11 @@ quiet_tick(Exec, Inputs, Tick) :-
 %   stays the same. Fails when Inputs lack the direction.
 
 quiet_dir(V, Inputs, D-cs(_, prims(Pos, Force), _, _, _, _), States0, [D-S|Rest]) :-
-    memberchk(D-In, Inputs),
-    selectchk(D-S0, States0, Rest),
-    cs_step(V, Pos, Force, S0, In, S, _),
-    S == S0.
+    memberchk(D-in(FI, PI), Inputs),
+    selectchk(D-S, States0, Rest),
+    S = [F, P],
+    stays(V, Force, F, FI),
+    stays(V, Pos, P, PI).
 
 %!  crs_exec_view(+Id, -Reply) is det.
 %
@@ -925,9 +926,18 @@ qual_code(more, 2).
 
 %!  term_expansion(+Term, -Facts) is semidet.
 %
-%   Expand the marker `input_digit_table` (of this module only) into the
-%   facts of input_digit/4.
+%   Expand the markers `stays_table` and `input_digit_table` (of this
+%   module only) into the facts of stays/4 and input_digit/4.
 
+term_expansion(stays_table, Facts) :-
+    findall(stays(V, Prim, S, I),
+            ( fsa_variant(V),
+              primitive(Prim, _, _),
+              fsa_state(S),
+              fsa_input(I),
+              fsa_transition(V, Prim, S, I, S, _)
+            ),
+            Facts).
 term_expansion(input_digit_table, Facts) :-
     findall(input_digit(Digit, D, F, P),
             ( dir_code(D, DI),
@@ -943,6 +953,18 @@ term_expansion(input_digit_table, Facts) :-
 %   made at load time by term_expansion/2.
 
 input_digit_table.
+
+%!  stays(?Variant, ?Primitive, ?State, ?Input) is nondet.
+%
+%   The transition of Primitive (fsa_transition/6) from State on Input
+%   leaves it in State. The product state [F,P] of cs_step/7 stays the
+%   same exactly when both of its primitives' states stay (the new
+%   variant's merge into [msl,msl] is never a stay: msl is left on every
+%   input). The facts are made at load time by term_expansion/2 from
+%   fsa_transition/6, so a quiet tick looks up one fact per primitive
+%   instead of stepping the automata.
+
+stays_table.
 
 %!  rt_key(+Id, -Key) is det.
 %
