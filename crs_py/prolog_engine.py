@@ -441,6 +441,9 @@ class PrologEngine:
         self._files: list[str] = []
         self._foreign: dict[tuple[str, str, int], Any] = {}
         self._pending: dict[int, BaseException] = {}
+        # The buffer _get reads integers into (read at once, so one serves every call).
+        self._int64 = ctypes.c_int64()
+        self._int64_ref = ctypes.byref(self._int64)
         # Prolog errors of inner calls, kept (PL_record) until the outermost
         # call ends, so a foreign predicate can raise the same term again.
         self._records: dict[int, int] = {}
@@ -515,7 +518,7 @@ class PrologEngine:
 
     def _leave(self) -> None:
         self._depth -= 1
-        if self._depth == 0:
+        if self._depth == 0 and (self._pending or self._reraised or self._records):
             self._pending.clear()
             self._reraised.clear()
             for record in self._records.values():
@@ -641,7 +644,10 @@ class PrologEngine:
         try:
             t0 = api.new_term_refs(arity) if arity else api.new_term_ref()
             for i, value in enumerate(args):
-                self._put(t0 + i, value)
+                if type(value) is int:  # the control tick's arguments: no dispatch
+                    api.put_int64(t0 + i, value)
+                else:
+                    self._put(t0 + i, value)
             qid = api.open_query(None, flags, pred, t0)
             exc = 0
             try:
@@ -651,6 +657,8 @@ class PrologEngine:
                         return None
                     exc = api.copy_term_ref(exc)
                     error = self._error(exc)
+                elif n_out == 1:
+                    return (self._get(t0 + len(args)),)
                 else:
                     return tuple(self._get(t0 + len(args) + j) for j in range(n_out))
             finally:
@@ -723,17 +731,16 @@ class PrologEngine:
     def _get(self, term: int) -> Value:
         api = self._api
         kind = api.term_type(term)
+        if kind == api.t_int:  # first: the reply of most control ticks
+            if api.get_int64(term, self._int64_ref):
+                return self._int64.value
+            return int(self._text(term, _CVT_WRITEQ) or "0")
         if kind == api.t_atom:
             text = self._text(term, _CVT_ATOM)
             return text if text is not None else ""
         if kind == api.t_string:
             text = self._text(term, _CVT_STRING)
             return Text(text if text is not None else "")
-        if kind == api.t_int:
-            ival = ctypes.c_int64()
-            if api.get_int64(term, ctypes.byref(ival)):
-                return ival.value
-            return int(self._text(term, _CVT_WRITEQ) or "0")
         if kind == api.t_float:
             fval = ctypes.c_double()
             api.get_float(term, ctypes.byref(fval))
