@@ -1,0 +1,122 @@
+"""Differential IK and the one-read-per-tick library (issue 12), on the real PyBullet arm.
+
+The class-level comparison (every fixture, 20 seeds) is benchmarks/ik_tolerance.py;
+here a seeded sample of it and the solver's own contract.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+import numpy as np
+import pybullet as p
+import pytest
+
+from crs_py.kb import part_facts
+from crs_py.scenario import Scenario
+from crs_py.scheduler import Scheduler
+from crs_py.session import Session
+from crs_sim import pybullet_robot as pr
+from crs_sim.cell import Cell
+from crs_sim.pybullet_robot import ArmKinematics, pose_error
+
+Q = [0.1, -0.4, -0.6, 0.1, 1.0, 0.2]
+
+
+@pytest.fixture()
+def kin() -> Iterator[ArmKinematics]:
+    k = ArmKinematics()
+    yield k
+    k.close()
+
+
+def _norms(e: tuple[float, ...]) -> tuple[float, float]:
+    return float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
+
+
+def test_jacobian_matches_finite_differences(kin: ArmKinematics) -> None:
+    J = kin.jacobian(Q)
+    pose0 = kin.pose(Q)
+    h = 1e-4  # PyBullet's link states are single precision: a larger step than 1e-7
+    for i in range(6):
+        q = list(Q)
+        q[i] += h
+        column = np.array(pose_error(kin.pose(q), pose0)) / h
+        assert np.abs(J[:, i] - column).max() < 1e-3, i
+
+
+def test_track_reaches_a_small_move_within_a_micrometre(kin: ArmKinematics) -> None:
+    pose0 = kin.pose(Q)
+    X = kin.fk(Q)
+    X[:3, 3] += (40e-6, -30e-6, 20e-6)
+    found = kin.track(X, Q, pose0)
+    assert found is not None
+    q, pose = found
+    assert pose == kin.pose(q)  # the pose it returns is the forward kinematics of q
+    dp, dr = _norms(pose_error(pr._pose_tuple(X), pose))
+    assert dp <= pr.TRACK_POS_TOL_M and dr <= pr.TRACK_ROT_TOL_RAD
+    assert max(abs(a - b) for a, b in zip(q, Q)) < 1e-3
+    # Already there: the same joints back, no step.
+    again = kin.track(kin.fk(q), q, pose)
+    assert again is not None and again[0] == q
+
+
+def test_track_leaves_large_moves_and_joint_limits_to_the_full_solver(kin: ArmKinematics) -> None:
+    pose0 = kin.pose(Q)
+    X = kin.fk(Q)
+    X[:3, 3] += (pr.TRACK_MAX_POS_M * 1.5, 0.0, 0.0)
+    assert kin.track(X, Q, pose0) is None
+    # The full solver takes it (seeded with the last joints).
+    q = kin.solve(X, Q)
+    dp, _ = _norms(pose_error(pr._pose_tuple(X), kin.pose(q)))
+    assert dp < pr.IK_POS_TOL_M
+    # A joint limit right at the start joints (narrowed here, the arm itself is
+    # real): a step that must cross it is refused, not clipped into a wrong pose.
+    X = kin.fk(Q)
+    X[:3, 3] += (50e-6, 50e-6, 50e-6)
+    kin.lower = [v - 1e-9 for v in Q]
+    kin.upper = [v + 1e-9 for v in Q]
+    assert kin.track(X, Q, pose0) is None
+
+
+def test_one_read_of_the_arm_per_tick(monkeypatch: pytest.MonkeyPatch) -> None:
+    cell = Cell(Scenario(seed=1))
+    try:
+        cell.settle(2)
+        reads: list[int] = []
+        real = p.getLinkState
+
+        def spy(*args: object, **kwargs: object) -> object:  # counts, then calls the real one
+            if kwargs.get("physicsClientId") == cell.world.client:
+                reads.append(1)
+            return real(*args, **kwargs)
+
+        monkeypatch.setattr(p, "getLinkState", spy)
+        hold = {d: {"mode": "position", "output": "hold", "speed": 0.0} for d in ("d1", "d2", "d3")}
+        for _ in range(5):
+            cell.tick(hold)
+        assert len(reads) == 5  # the pose reading and the wrench model share one read
+        assert cell.library.full_solves == 0
+    finally:
+        cell.close()
+
+
+@pytest.mark.parametrize("fixture", [(0.0, 30.0, 0.0)])
+def test_differential_and_full_ik_end_within_tolerance(fixture: tuple[float, float, float]) -> None:
+    """A seeded sample of benchmarks/ik_tolerance.py: same outcome, end poses within 0.05 mm."""
+    ends = []
+    with Session() as session:
+        for differential in (True, False):
+            scenario = Scenario(seed=3, fixture_rpy_deg=fixture)
+            cell = Cell(scenario, kb=part_facts(scenario, session))
+            try:
+                cell.library.differential_ik = differential
+                result = Scheduler(session, cell, trace=False).run("peg_in_hole")
+                ends.append((result.success, result.reason, cell.world.tool_in_true_T()[:3, 3].copy(),
+                             cell.library.full_solves))
+            finally:
+                cell.close()
+    (ok_d, why_d, p_d, full_d), (ok_f, why_f, p_f, full_f) = ends
+    assert ok_d and ok_f and why_d == why_f == "inserted"
+    assert np.abs(p_d - p_f).max() < 0.05e-3
+    assert full_d == 0 and full_f > 2000  # every tick went to the full solver without differential IK
