@@ -6,21 +6,22 @@ here a seeded sample of it and the solver's own contract.
 
 from __future__ import annotations
 
+import importlib.util
 from collections.abc import Iterator
+from pathlib import Path
+from types import ModuleType
 
 import numpy as np
 import pybullet as p
 import pytest
 
-from crs_py.kb import part_facts
 from crs_py.scenario import Scenario
-from crs_py.scheduler import Scheduler
-from crs_py.session import Session
 from crs_sim import pybullet_robot as pr
 from crs_sim.cell import Cell
 from crs_sim.pybullet_robot import ArmKinematics, pose_error
 
 Q = [0.1, -0.4, -0.6, 0.1, 1.0, 0.2]
+BENCHMARK = Path(__file__).resolve().parent.parent / "benchmarks" / "ik_tolerance.py"
 
 
 @pytest.fixture()
@@ -101,22 +102,26 @@ def test_one_read_of_the_arm_per_tick(monkeypatch: pytest.MonkeyPatch) -> None:
         cell.close()
 
 
-@pytest.mark.parametrize("fixture", [(0.0, 30.0, 0.0)])
-def test_differential_and_full_ik_end_within_tolerance(fixture: tuple[float, float, float]) -> None:
+def _ik_tolerance() -> ModuleType:
+    spec = importlib.util.spec_from_file_location("crs_ik_tolerance", BENCHMARK)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_differential_and_full_ik_end_within_tolerance() -> None:
     """A seeded sample of benchmarks/ik_tolerance.py: same outcome, end poses within 0.05 mm."""
-    ends = []
-    with Session() as session:
-        for differential in (True, False):
-            scenario = Scenario(seed=3, fixture_rpy_deg=fixture)
-            cell = Cell(scenario, kb=part_facts(scenario, session))
-            try:
-                cell.library.differential_ik = differential
-                result = Scheduler(session, cell, trace=False).run("peg_in_hole")
-                ends.append((result.success, result.reason, cell.world.tool_in_true_T()[:3, 3].copy(),
-                             cell.library.full_solves))
-            finally:
-                cell.close()
-    (ok_d, why_d, p_d, full_d), (ok_f, why_f, p_f, full_f) = ends
-    assert ok_d and ok_f and why_d == why_f == "inserted"
-    assert np.abs(p_d - p_f).max() < 0.05e-3
-    assert full_d == 0 and full_f > 2000  # every tick went to the full solver without differential IK
+    bench = _ik_tolerance()
+    report = bench.compare(["tilted"], 1, Scenario(seed=3))
+    tilted = report["fixtures"]["tilted"]
+    assert report["within_tolerance"], tilted
+    assert tilted["differential_successes"] == tilted["full_successes"] == 1
+    assert tilted["max_end_diff_mm"] < bench.TOLERANCE_MM
+    assert tilted["differential_full_solves"] == 0  # every tick by differential IK
+    assert 1 <= tilted["differential_jacobians"] < 20
+
+
+def test_ik_tolerance_bad_fixture_is_bad_input(capsys: pytest.CaptureFixture[str]) -> None:
+    assert _ik_tolerance().main(["--fixtures", "sideways", "--seeds", "1"]) == 2
+    assert "sideways" in capsys.readouterr().err
