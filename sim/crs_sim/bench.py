@@ -229,7 +229,20 @@ GOAL_CRS_SHARE_TO_PHYSICS = 0.1
 #: The clocks ``bench_crs`` can time with: the wall clock (the default) and
 #: the CPU time of the calling thread (less sensitive to other processes on
 #: a shared machine; a reading costs about 0.5-2 us, the wall clock's 0.1-0.3 us).
-CLOCKS: dict[str, Callable[[], float]] = {"wall": time.perf_counter, "cpu": time.thread_time}
+CLOCKS: tuple[str, ...] = ("wall", "cpu")
+
+
+def clock_of(name: str) -> Callable[[], float]:
+    """The clock function of a name of :data:`CLOCKS`, in seconds.
+
+    Raises:
+        InputError: An unknown name.
+    """
+    if name == "wall":
+        return time.perf_counter
+    if name == "cpu":
+        return time.thread_time
+    raise InputError(f"--clock must be one of {', '.join(CLOCKS)}, got {name!r}")
 #: Runs (seeds seed, seed+1, ...) a controller may take to gather its ticks.
 MAX_RUNS = 12
 
@@ -576,9 +589,7 @@ def bench_crs(
         raise InputError(f"--rounds must be between 1 and --ticks ({ticks}), got {rounds}")
     if phase not in PHASES:
         raise InputError(f"--phase must be one of {', '.join(PHASES)}, got {phase!r}")
-    if clock not in CLOCKS:
-        raise InputError(f"--clock must be one of {', '.join(CLOCKS)}, got {clock!r}")
-    now = CLOCKS[clock]
+    now = clock_of(clock)
     scenario = scenario if scenario is not None else Scenario()
     with Session() as session:
         fit_stages = frozenset(str(x) for x in session.fsa("fit(d1,d2)", variant).get("stages", ()))
