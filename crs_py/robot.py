@@ -59,6 +59,7 @@ One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
 from __future__ import annotations
 
 import dataclasses
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -281,6 +282,8 @@ class Robot:
                                 contact_force_n=self.contact_force_n, config=cfg)
         self._screened: tuple[SensorReading, SensorReading] | None = None
         self._held = False
+        #: The last commands parsed: (limits, a copy of the commands, parsed).
+        self._parsed: tuple[tuple[float, float], dict[str, Any], dict[str, AxisCommand]] | None = None
 
     def clear_stop(self) -> None:
         """Release a latched safety stop."""
@@ -322,7 +325,8 @@ class Robot:
         the force climbs at most ``k * contact_speed * dt`` per tick and the
         stop trips before the limit.
         """
-        magnitude = float(np.linalg.norm(F_T))
+        fx, fy, fz = float(F_T[0]), float(F_T[1]), float(F_T[2])
+        magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
         if magnitude <= self.contact_force_n:
             return v_T
         n = F_T / magnitude  # points away from the obstacle
@@ -346,7 +350,8 @@ class Robot:
                 come through :meth:`AxisCommand.parse`).
         """
         if cmd.mode == "position":
-            return {"up": cmd.speed, "down": -cmd.speed, "hold": 0.0}[cmd.output]
+            out = cmd.output
+            return cmd.speed if out == "up" else -cmd.speed if out == "down" else 0.0
         if cmd.range is None:
             raise ParameterError("range", "a force command needs range=(lo, hi) in N")
         lo, hi = cmd.range
@@ -359,11 +364,11 @@ class Robot:
         if cmd.output == "up":
             if force_n >= above:
                 return 0.0  # far enough above the range: never raise further
-            return -float(np.clip(self.admittance * (mid - force_n), slowest, fastest))
+            return -min(max(self.admittance * (mid - force_n), slowest), fastest)
         if cmd.output == "down":
             if force_n <= below:
                 return 0.0
-            return float(np.clip(self.admittance * (force_n - mid), slowest, fastest))
+            return min(max(self.admittance * (force_n - mid), slowest), fastest)
         if force_n > hi:
             target = max(above, hi)
         elif force_n < lo:
@@ -372,7 +377,7 @@ class Robot:
             target = below
         else:
             target = mid
-        return -float(np.clip(self.admittance * (target - force_n), -fastest, fastest))
+        return -min(max(self.admittance * (target - force_n), -fastest), fastest)
 
     def command(
         self,
@@ -394,6 +399,65 @@ class Robot:
             SafetyStop: Force limit or workspace limit (latched).
             UnreachablePoseError: Inverse kinematics failed.
         """
+        parsed = self._parse_commands(commands)
+        if self.stopped:
+            raise SafetyStop(self.stopped, "robot is stopped; clear_stop() first")
+        if self._screened is None or reading is not self._screened[1]:
+            reading = self.screen(reading)
+        self._screened = None
+        held, self._held = self._held, False
+        F = reading.F_Tool_T[:3]
+        F_list = F.tolist()
+        dt = self.library.dt_s
+        v = np.zeros(3)
+        for direction, i in AXIS.items():
+            cmd = parsed.get(direction)
+            if cmd is None:
+                v[i] = self.comply(F_list[i]) if reading.valid else 0.0
+            elif cmd.mode == "force" and not reading.valid:
+                v[i] = 0.0  # no force reading this tick: hold
+            else:
+                v[i] = self.axis_speed(cmd, F_list[i])
+        if reading.valid:
+            v = self.cap_push(v, F)
+        if held:
+            v = np.zeros(3)  # a reading held for confirmation: hold still until it is
+        verdict = self.guard.govern(v, self.p_cmd_T)
+        if verdict.stop:
+            n = self.guard.backoff_direction(self.p_cmd_T)
+            back = self.guard.backoff_distance_m()
+            self.p_cmd_T = self.p_cmd_T + n * back
+            self._move()
+            self.stopped = "force_limit"
+            raise SafetyStop(
+                "force_limit",
+                f"{verdict.stop}; backed off {back * 1e3:.2f} mm",
+            )
+        v = verdict.v_T
+        p_new = self.p_cmd_T + v * dt
+        if any(not lo <= x <= hi for x, (lo, hi) in zip(p_new.tolist(), self.workspace_T.tolist())):
+            self.stopped = "workspace"
+            raise SafetyStop(
+                "workspace",
+                f"commanded tool position {np.round(p_new * 1e3, 2).tolist()} mm in T"
+                f" leaves the workspace {np.round(self.workspace_T * 1e3, 1).tolist()} mm",
+            )
+        self.p_cmd_T = p_new
+        self._move()
+        return RobotStatus(v, self.p_cmd_T.copy())
+
+    def _parse_commands(
+        self, commands: Mapping[str, "AxisCommand | Mapping[str, Any]"]
+    ) -> dict[str, AxisCommand]:
+        """The checked commands of :meth:`command`; the last tick's when equal.
+
+        Raises:
+            ParameterError: A bad direction or command.
+        """
+        key = (self.max_speed, self.stop_force_n)
+        cached = self._parsed
+        if cached is not None and cached[0] == key and cached[1] == commands:
+            return cached[2]
         parsed: dict[str, AxisCommand] = {}
         for direction, value in commands.items():
             if direction not in AXIS:
@@ -412,51 +476,10 @@ class Robot:
                         direction,
                         f"force range {rng} N reaches the safety stop at {self.stop_force_n:.1f} N",
                     )
-        if self.stopped:
-            raise SafetyStop(self.stopped, "robot is stopped; clear_stop() first")
-        if self._screened is None or reading is not self._screened[1]:
-            reading = self.screen(reading)
-        self._screened = None
-        held, self._held = self._held, False
-        F = reading.F_Tool_T[:3]
-        dt = self.library.dt_s
-        v = np.zeros(3)
-        for direction, i in AXIS.items():
-            cmd = parsed.get(direction)
-            if cmd is None:
-                v[i] = self.comply(float(F[i])) if reading.valid else 0.0
-            elif cmd.mode == "force" and not reading.valid:
-                v[i] = 0.0  # no force reading this tick: hold
-            else:
-                v[i] = self.axis_speed(cmd, float(F[i]))
-        if reading.valid:
-            v = self.cap_push(v, F)
-        if held:
-            v = np.zeros(3)  # a reading held for confirmation: hold still until it is
-        verdict = self.guard.govern(v, self.p_cmd_T)
-        if verdict.stop:
-            n = self.guard.backoff_direction(self.p_cmd_T)
-            back = self.guard.backoff_distance_m()
-            self.p_cmd_T = self.p_cmd_T + n * back
-            self._move()
-            self.stopped = "force_limit"
-            raise SafetyStop(
-                "force_limit",
-                f"{verdict.stop}; backed off {back * 1e3:.2f} mm",
-            )
-        v = verdict.v_T
-        p_new = self.p_cmd_T + v * dt
-        lo, hi = self.workspace_T[:, 0], self.workspace_T[:, 1]
-        if np.any(p_new < lo) or np.any(p_new > hi):
-            self.stopped = "workspace"
-            raise SafetyStop(
-                "workspace",
-                f"commanded tool position {np.round(p_new * 1e3, 2).tolist()} mm in T"
-                f" leaves the workspace {np.round(self.workspace_T * 1e3, 1).tolist()} mm",
-            )
-        self.p_cmd_T = p_new
-        self._move()
-        return RobotStatus(v, self.p_cmd_T.copy())
+        # A copy, so that a caller's later change of its dicts is not missed.
+        copy = {d: v if isinstance(v, AxisCommand) else dict(v) for d, v in commands.items()}
+        self._parsed = (key, copy, parsed)
+        return parsed
 
     def move_to(self, p_T: NDArray[np.float64]) -> None:
         """Set the commanded tool position in T directly (no motion limit; free space only)."""

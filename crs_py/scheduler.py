@@ -177,6 +177,9 @@ class Scheduler:
         #: The Sensor's tare of this run (None without one).
         self.tare: Tare | None = None
         self._ranges: dict[str, tuple[float, float, float, float]] = {}
+        # The Sensor's keys of each direction, built once for the per-tick loop.
+        self._force_key = {d: f"{d}/force" for d in DIRECTIONS}
+        self._pos_key = {d: f"{d}/position" for d in DIRECTIONS}
 
     # ----------------------------------------------------------------- run
 
@@ -321,9 +324,14 @@ class Scheduler:
                     and skill_live is not None and skill_live.name == info.skill):
                 return  # a quiet tick: nothing started or ended
         final = ""
-        for ev in info.events:
+        terms = info.event_terms
+        for k, ev in enumerate(info.events):
             self.events.append((t_s, ev))
-            carried = _final_of_event(ev)
+            if terms is not None:  # the real-time API: the arguments come apart
+                term = terms[k]
+                carried = term[-1] if term[0] in _FINAL_EVENTS and len(term) > 1 else None
+            else:
+                carried = _final_of_event(ev)
             if carried is not None:
                 final = carried
         skill = info.skill if info.skill != "none" else ""  # "none": the task has ended
@@ -384,6 +392,11 @@ class Scheduler:
         commands = info.commands
         self._apply_ranges(commands)
         status = info.status
+        force_key, pos_key = self._force_key, self._pos_key
+        # The robot commands are rebuilt only when the executor's commands
+        # (the same dict while they do not change) or the hold change.
+        cmds_of: tuple[Mapping[str, DirCommand], bool] | None = None
+        robot_cmds: dict[str, dict[str, Any]] = {}
         try:
             while status == "running":
                 t_s = cell.world.time_s
@@ -391,17 +404,23 @@ class Scheduler:
                 # A reading the force guard refuses (a spike) counts as a dropout.
                 reading = cell.robot.screen(cell.sensor.read())
                 if reading.valid:
-                    self.peak_force_n = max(self.peak_force_n, reading.force_magnitude_n)
+                    magnitude = reading.force_magnitude_n
+                    if magnitude > self.peak_force_n:
+                        self.peak_force_n = magnitude
                     dirs = info.active or tuple(commands)
                     q = reading.qualitative
-                    f_in = [q[f"{d}/force"] for d in dirs]
-                    p_in = [q[f"{d}/position"] for d in dirs]
+                    f_in = [q[force_key[d]] for d in dirs]
+                    p_in = [q[pos_key[d]] for d in dirs]
                     info = handle.tick(dirs, f_in, p_in)
-                    commands = info.commands
-                    self._apply_ranges(commands)
+                    if info.commands is not commands:
+                        commands = info.commands
+                        self._apply_ranges(commands)
                     status = info.status
                     self._process_changes(info, cell.world.time_s, live)
-                robot_cmds = self._robot_commands(commands, hold=not reading.valid or status != "running")
+                hold = not reading.valid or status != "running"
+                if cmds_of is None or cmds_of[0] is not commands or cmds_of[1] != hold:
+                    robot_cmds = self._robot_commands(commands, hold=hold)
+                    cmds_of = (commands, hold)
                 cell.robot.command(robot_cmds, reading)
                 cell.library.advance()
                 if self.trace_on or self.observer is not None:
