@@ -42,8 +42,8 @@ import importlib.resources
 import json
 import os
 from pathlib import Path
-from types import TracebackType
-from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
+from types import MappingProxyType, TracebackType
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping, Sequence
 
 from crs_py.errors import CrsError, ParameterError, PrologError
 from crs_py.prolog_engine import PrologEngine, Text, Value
@@ -58,19 +58,31 @@ LIBRARY_FILE = "crs.pl"
 
 _INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error(")
 
-VARIANTS = ("new", "legacy")
-"""The automaton variants: the paper's (``new``) and the earlier one [21]."""
+VARIANTS = ("new", "legacy", "legacy_direct")
+"""The automaton variants: the paper's (``new``) and two readings of the earlier one [21]:
+``legacy`` (the paper's text: direct jumps out of ``s`` only) and ``legacy_direct``
+(direct jumps out of every known state)."""
+
+VARIANT_ALIASES: Mapping[str, str] = MappingProxyType({"legacy_s_jumps": "legacy"})
+"""Other names of variants: ``legacy_s_jumps`` says what ``legacy`` is."""
+
+
+def canonical_variant(variant: str) -> str:
+    """``variant`` with an alias replaced by the variant it names (others unchanged)."""
+    return VARIANT_ALIASES.get(variant, variant)
 
 
 def check_variant(variant: str) -> str:
-    """Return ``variant`` if it is one of :data:`VARIANTS`.
+    """Return the variant that ``variant`` names (one of :data:`VARIANTS`, or an alias).
 
     Raises:
         ParameterError: Any other value (key ``variant``).
     """
-    if variant not in VARIANTS:
-        raise ParameterError("variant", f"{variant!r} is not one of {', '.join(VARIANTS)}")
-    return variant
+    chosen = canonical_variant(variant) if isinstance(variant, str) else variant
+    if chosen not in VARIANTS:
+        known = ", ".join((*VARIANTS, *VARIANT_ALIASES))
+        raise ParameterError("variant", f"{variant!r} is not one of {known}")
+    return chosen
 
 
 def _check_scenario(scenario: object) -> Scenario:
@@ -404,5 +416,5 @@ class Session:
 
 
 __all__ = [
-    "Session", "library_dir", "check_variant", "LIBRARY_FILE", "VARIANTS", "Observer", "Text",
+    "Session", "library_dir", "check_variant", "canonical_variant", "VARIANT_ALIASES", "LIBRARY_FILE", "VARIANTS", "Observer", "Text",
 ]

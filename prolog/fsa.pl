@@ -23,9 +23,15 @@ Two variants are kept, selectable per run:
   - `new`: the paper's automaton (Fig. 3(b), reconstructed). Every change
     of a known state goes through `msl` once and every state accepts every
     input.
-  - `legacy`: the earlier automaton [21]. Identical except that from `s`
-    it jumps directly to `m` (on `more`) or `l` (on `less`); `m` and `l`
-    still go through `msl`. Both variants are total.
+  - `legacy`: the earlier automaton [21], as the paper's text describes
+    it (also called `legacy_s_jumps` by the Python side). Identical except
+    that from `s` it jumps directly to `m` (on `more`) or `l` (on `less`);
+    `m` and `l` still go through `msl`.
+  - `legacy_direct`: the other reading of [21]: every known state jumps
+    straight to the state the reading names (one reading decides), never
+    through `msl` once a state is known.
+
+All variants are total.
 
 The output of a primitive depends only on the state it enters (so the
 output "at" a state is well defined, see fsa_output/4):
@@ -60,10 +66,13 @@ primitive(force_check, force, check).
 
 %!  fsa_variant(?Variant) is nondet.
 %
-%   Variant is `new` (every change through msl) or `legacy`.
+%   Variant is `new` (every change through msl), `legacy` (direct jumps
+%   out of `s` only) or `legacy_direct` (direct jumps out of every known
+%   state).
 
 fsa_variant(new).
 fsa_variant(legacy).
+fsa_variant(legacy_direct).
 
 %!  fsa_state(?State) is nondet.
 %
@@ -93,7 +102,7 @@ fsa_output_symbol(hold).
 %!  check_variant(@Variant) is det.
 %
 %   Throw an instantiation or `domain_error(fsa_variant, Variant)` unless
-%   Variant is `new` or `legacy`.
+%   Variant is one of fsa_variant/1.
 
 check_variant(Variant) :-
     must_be(atom, Variant),
@@ -142,6 +151,7 @@ next_state(Variant, State0, Input, State) :-
 %   clauses cut, so both Variant and State0 must be bound).
 
 row(_, msl, m, s, l) :- !.
+row(legacy_direct, _, m, s, l) :- !.
 row(_, m, m, msl, msl) :- !.
 row(new, s, msl, s, msl) :- !.
 row(legacy, s, m, s, l) :- !.

@@ -4,7 +4,7 @@
 
 test(table_size) :-
     aggregate_all(count, fsa_transition(_, _, _, _, _, _), N),
-    assertion(N =:= 2*8*4*3).
+    assertion(N =:= 3*8*4*3).
 
 test(deterministic, [forall((fsa_variant(V), primitive(P,_,_), fsa_state(S0), fsa_input(I)))]) :-
     findall(S-O, fsa_transition(V, P, S0, I, S, O), L),
@@ -22,6 +22,15 @@ test(new_changes_go_through_msl,
      [forall((primitive(P,_,_), fsa_transition(new, P, S0, _, S, _),
               S0 \== msl, S \== S0))]) :-
     assertion(S == msl).
+
+test(legacy_direct_jumps_from_every_known_state) :-
+    fsa_transition(legacy_direct, position_to_s, m, suit, s, hold),
+    fsa_transition(legacy_direct, position_to_s, l, more, m, down),
+    fsa_transition(legacy_direct, position_to_s, s, less, l, up),
+    fsa_transition(legacy_direct, force_to_m, msl, suit, s, up),
+    \+ fsa_transition(legacy_direct, _, m, _, msl, _),
+    \+ fsa_transition(legacy_direct, _, s, _, msl, _),
+    \+ fsa_transition(legacy_direct, _, l, _, msl, _).
 
 test(legacy_jumps_from_s) :-
     fsa_transition(legacy, position_to_s, s, more, m, down),

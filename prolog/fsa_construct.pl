@@ -675,13 +675,14 @@ run_step(TransMap, Input, Output, State0, State) :-
 %         the belief is lost and one contradicting reading does not say
 %         where the quantity is: it may be m, s or l -- destinations not
 %         unique -- and the robot holds
-%     R4  legacy only: belief(s) reading another value trusts it and
-%         goes straight to that belief, driving from there
+%     R4  where the variant does not doubt Q (legacy: Q = s;
+%         legacy_direct: every Q): belief(Q) reading another value trusts
+%         it and goes straight to that belief, driving from there
 
 %!  primitive_nfa(+Variant, +Prim, -NFA) is det.
 %
 %   NFA is the hand-written nondeterministic description of control
-%   primitive Prim (see fsa:primitive/3) in Variant (`new` or `legacy`).
+%   primitive Prim (see fsa:primitive/3) in Variant (one of fsa:fsa_variant/1).
 %
 %   @error domain_error(fsa_variant, Variant) for an unknown variant.
 %   @error existence_error(primitive, Prim) for an unknown primitive.
@@ -716,8 +717,10 @@ description_move(Variant, _, move(belief(Q), R, maybe(Q1), hold)) :- % R3
     doubts(Variant, Q),
     contradicts(Q, R),
     quality(Q1).
-description_move(legacy, Target, move(belief(s), R, belief(Q), O)) :- % R4
-    contradicts(s, R),
+description_move(Variant, Target, move(belief(Q0), R, belief(Q), O)) :- % R4
+    quality(Q0),
+    \+ doubts(Variant, Q0),
+    contradicts(Q0, R),
     reads(Q, R),
     drive(Target, Q, O).
 
@@ -749,7 +752,7 @@ contradicts(Q, Input) :-
 %!  doubts(?Variant, ?Q) is semidet.
 %
 %   In Variant, a contradicted belief of Q is lost (R3); otherwise the
-%   contradicting reading is trusted (R4).
+%   contradicting reading is trusted (R4). `legacy_direct` doubts none.
 
 doubts(new, Q) :-
     quality(Q).

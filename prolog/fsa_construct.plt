@@ -93,18 +93,27 @@ accepts(DFA, Word) :-
 spec_next(_, msl, more, m).
 spec_next(_, msl, suit, s).
 spec_next(_, msl, less, l).
-spec_next(_, m, more, m).
-spec_next(_, m, suit, msl).
-spec_next(_, m, less, msl).
+spec_next(legacy_direct, Q, I, S) :-
+    member(Q, [m, s, l]),
+    member(I-S, [more-m, suit-s, less-l]).
+spec_next(V, m, more, m) :-
+    V \== legacy_direct.
+spec_next(V, m, suit, msl) :-
+    V \== legacy_direct.
+spec_next(V, m, less, msl) :-
+    V \== legacy_direct.
 spec_next(new, s, more, msl).
 spec_next(new, s, suit, s).
 spec_next(new, s, less, msl).
 spec_next(legacy, s, more, m).
 spec_next(legacy, s, suit, s).
 spec_next(legacy, s, less, l).
-spec_next(_, l, more, msl).
-spec_next(_, l, suit, msl).
-spec_next(_, l, less, l).
+spec_next(V, l, more, msl) :-
+    V \== legacy_direct.
+spec_next(V, l, suit, msl) :-
+    V \== legacy_direct.
+spec_next(V, l, less, l) :-
+    V \== legacy_direct.
 
 %!  spec_output(?Target, ?Entered, ?Output) is nondet.
 %
@@ -337,7 +346,7 @@ test(bad_transition, [error(domain_error(dfa_transition, go))]) :-
 
 :- begin_tests(primitives).
 
-test(equals_fsa_tables, [forall((member(V, [new, legacy]),
+test(equals_fsa_tables, [forall((member(V, [new, legacy, legacy_direct]),
                                  prims(Ps), member(P, Ps)))]) :-
     construct_table(V, P, Rows0),
     msort(Rows0, Rows),
@@ -347,14 +356,14 @@ test(equals_fsa_tables, [forall((member(V, [new, legacy]),
     assertion(Rows == Fsa),
     length(Rows, 12).
 
-test(equals_specified_tables, [forall((member(V, [new, legacy]),
+test(equals_specified_tables, [forall((member(V, [new, legacy, legacy_direct]),
                                        prims(Ps), member(P, Ps)))]) :-
     construct_table(V, P, Rows0),
     msort(Rows0, Rows),
     spec_rows(V, P, Spec),
     assertion(Rows == Spec).
 
-test(start_is_msl, [forall(member(V, [new, legacy]))]) :-
+test(start_is_msl, [forall(member(V, [new, legacy, legacy_direct]))]) :-
     primitive_dfa(V, position_to_s, dfa(_, Start, States, _)),
     memberchk(Start-Label, States),
     assertion(msort(Label, [l, m, s])).

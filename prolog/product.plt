@@ -16,6 +16,16 @@ test(approach_legacy_16) :-
     product_state_count(legacy, [A], N),
     assertion(N == 16).
 
+test(approach_legacy_direct_10_no_mixed) :-
+    % One reading decides: both components leave msl on the first tick
+    % and never return, so only the 9 known pairs and the start remain.
+    approach(A),
+    product_automaton(legacy_direct, [A], States, _),
+    length(States, N),
+    assertion(N == 10),
+    forall(member([[F,P]], States),
+           assertion(( F == msl, P == msl ; F \== msl, P \== msl ))).
+
 test(new_has_no_mixed_msl) :-
     approach(A),
     product_automaton(new, [A], States, _),

@@ -24,6 +24,7 @@ import platform
 from typing import Any, Callable
 
 from crs_py.scenario import Scenario
+from crs_py.session import VARIANTS as AUTOMATA, canonical_variant
 
 
 def _add_sim(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -46,7 +47,7 @@ def _crs_options(parser: argparse.ArgumentParser) -> None:
                         help="ticks in contact timed per controller (default 1500)")
     parser.add_argument("--rounds", type=int, default=3, metavar="R",
                         help="rounds alternating the controllers (default 3)")
-    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
+    parser.add_argument("--fsa", choices=AUTOMATA, type=canonical_variant, default="new",
                         help="automaton variant of the CRS run (default new)")
     parser.add_argument("--phase", choices=("fit", "contact"), default="fit",
                         help="ticks timed: fit = sliding while pressing (default), "

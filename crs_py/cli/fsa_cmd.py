@@ -20,6 +20,7 @@ from crs_py import fsa_render
 from crs_py.cli._intermixed import IntermixedParser
 from crs_py.errors import ParameterError
 from crs_py.session import Session
+from crs_py.session import VARIANTS, canonical_variant
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -53,7 +54,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
     """The NAME, --variant and FILES arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', position_to_s")
-    parser.add_argument("--variant", choices=("new", "legacy"), default="new",
+    parser.add_argument("--variant", choices=VARIANTS, type=canonical_variant, default="new",
                         help="the paper's automaton (new) or the earlier one (legacy)")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first")

@@ -33,6 +33,7 @@ from crs_py.cli._intermixed import make_intermixed
 from crs_py.errors import InputError
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult, TickRecord
+from crs_py.session import VARIANTS, canonical_variant
 
 
 class Controller(Protocol):
@@ -102,7 +103,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         help="skill files to consult first (crs controller)")
     parser.add_argument("--controller", choices=sorted(CONTROLLERS), default=DEFAULT_CONTROLLER,
                         help=f"controller that drives the arm (default {DEFAULT_CONTROLLER})")
-    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
+    parser.add_argument("--fsa", choices=VARIANTS, type=canonical_variant, default="new",
                         help="automaton variant of the crs controller (default new)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
