@@ -40,6 +40,7 @@ from typing import Any
 
 from crs_py.errors import InputError, ParameterError
 from crs_py.scenario import PARAMETERS, Scenario
+from crs_py.variants import check_variant
 
 #: Controllers an arm can use.
 CONTROLLERS: tuple[str, ...] = ("crs", "scripted")
@@ -84,6 +85,8 @@ class Arm:
             if self.files:
                 raise InputError("arm scripted: skill files need the crs controller")
             object.__setattr__(self, "variant", None)
+        else:
+            object.__setattr__(self, "variant", check_variant(self.variant or "new"))
         if not self.label:
             name = self.controller if self.variant is None else f"{self.controller}:{self.variant}"
             if self.task != "peg_in_hole" or self.files:
@@ -320,7 +323,8 @@ class TrialRunner:
                 result = run_task(session, job.arm.task, scenario,
                                   variant=job.arm.variant or "new", config=config, trace=False)
         except InputError as exc:
-            record.update(success=False, reason="bad_input", error=str(exc))
+            # Bad input is the experiment's error, not a trial's outcome: nothing is recorded.
+            raise InputError(f"trial {job.key}: {exc}") from exc
         else:
             record.update(
                 success=bool(result.success),
@@ -371,6 +375,8 @@ def _worker_main(jobs: Any, results: Any) -> None:
                 break
             try:
                 results.put(runner.run(job))
+            except InputError as exc:
+                results.put({"key": job.key, "input_error": str(exc)})
             except Exception as exc:  # a crash of one trial must not hang the parent
                 results.put({"key": job.key, "crash": f"{type(exc).__name__}: {exc}"})
     except KeyboardInterrupt:
@@ -412,6 +418,8 @@ def local_backend(jobs: Sequence[Job], workers: int) -> Iterator[dict[str, Any]]
                     raise InputError("experiment: every worker process ended early") from None
                 continue
             done += 1
+            if "input_error" in record:
+                raise InputError(record["input_error"])
             if "crash" in record:
                 raise RuntimeError(f"experiment: trial {record['key']} crashed: {record['crash']}")
             yield record

@@ -42,13 +42,14 @@ import importlib.resources
 import json
 import os
 from pathlib import Path
-from types import MappingProxyType, TracebackType
-from typing import TYPE_CHECKING, Any, Callable, Iterable, Mapping, Sequence
+from types import TracebackType
+from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
 from crs_py.errors import CrsError, ParameterError, PrologError
 from crs_py.prolog_engine import PrologEngine, Text, Value
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult
+from crs_py.variants import VARIANT_ALIASES, VARIANTS, canonical_variant, check_variant
 
 if TYPE_CHECKING:  # the scheduler imports this module; import it lazily
     from crs_py.scheduler import SchedulerConfig
@@ -57,33 +58,6 @@ LIBRARY_FILE = "crs.pl"
 """The file of ``crs_py.prolog`` that loads the whole skill language."""
 
 _INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error(")
-
-VARIANTS = ("new", "legacy", "legacy_direct")
-"""The automaton variants: the paper's (``new``) and two readings of the earlier one [21]:
-``legacy`` (the paper's text: direct jumps out of ``s`` only) and ``legacy_direct``
-(direct jumps out of every known state)."""
-
-VARIANT_ALIASES: Mapping[str, str] = MappingProxyType({"legacy_s_jumps": "legacy"})
-"""Other names of variants: ``legacy_s_jumps`` says what ``legacy`` is."""
-
-
-def canonical_variant(variant: str) -> str:
-    """``variant`` with an alias replaced by the variant it names (others unchanged)."""
-    return VARIANT_ALIASES.get(variant, variant)
-
-
-def check_variant(variant: str) -> str:
-    """Return the variant that ``variant`` names (one of :data:`VARIANTS`, or an alias).
-
-    Raises:
-        ParameterError: Any other value (key ``variant``).
-    """
-    chosen = canonical_variant(variant) if isinstance(variant, str) else variant
-    if chosen not in VARIANTS:
-        known = ", ".join((*VARIANTS, *VARIANT_ALIASES))
-        raise ParameterError("variant", f"{variant!r} is not one of {known}")
-    return chosen
-
 
 def _check_scenario(scenario: object) -> Scenario:
     if not isinstance(scenario, Scenario):
@@ -289,7 +263,7 @@ class Session:
             UnknownSkillError: No such name in the skill base.
             ParameterError: A malformed name or an unknown variant.
         """
-        check_variant(variant)
+        variant = check_variant(variant)
         return self._json_call("crs_fsa_json", [name, variant], "name", name)
 
     def reduce(self, task: str) -> dict[str, Any]:

@@ -24,7 +24,7 @@ import platform
 from typing import Any, Callable
 
 from crs_py.scenario import Scenario
-from crs_py.session import VARIANTS as AUTOMATA, canonical_variant
+from crs_py.variants import VARIANTS as AUTOMATA, canonical_variant
 
 
 def _add_sim(sub: "argparse._SubParsersAction[Any]") -> None:

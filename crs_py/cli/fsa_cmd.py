@@ -20,7 +20,7 @@ from crs_py import fsa_render
 from crs_py.cli._intermixed import IntermixedParser
 from crs_py.errors import ParameterError
 from crs_py.session import Session
-from crs_py.session import VARIANTS, canonical_variant
+from crs_py.variants import VARIANTS, canonical_variant
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:

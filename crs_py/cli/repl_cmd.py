@@ -18,7 +18,7 @@ import argparse
 from typing import Any
 
 from crs_py.errors import InputError
-from crs_py.session import VARIANTS, canonical_variant
+from crs_py.variants import VARIANTS, canonical_variant
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:

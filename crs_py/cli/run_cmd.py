@@ -33,7 +33,7 @@ from crs_py.cli._intermixed import make_intermixed
 from crs_py.errors import InputError
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult, TickRecord
-from crs_py.session import VARIANTS, canonical_variant
+from crs_py.variants import VARIANTS, canonical_variant
 
 
 class Controller(Protocol):
