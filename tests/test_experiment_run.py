@@ -226,3 +226,38 @@ def test_ray_backend_gives_the_local_results() -> None:
     for key, record in local.items():
         for field in ("success", "reason", "sim_time_s", "peak_force_n", "insertion_depth_mm"):
             assert remote[key][field] == record[field], (key, field)
+
+
+def test_arms_get_the_same_draws_run_by_run(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every arm gets the same draws, seed by seed: the scenario, part a's drawn pose
+    error and the first (noisy) wrench reading. A spy wraps the real run_task (it still
+    runs every task, in this process: one worker) and records each run's draws."""
+    import crs_py.scheduler as scheduler
+
+    real_run_task = scheduler.run_task
+    draws: dict[str, list[tuple[object, ...]]] = {}
+
+    def spy(session, task, scenario, *, variant="new", **kwargs):  # type: ignore[no-untyped-def]
+        first: list[tuple[object, ...]] = []
+
+        def observer(world, rec):  # type: ignore[no-untyped-def]
+            if not first:
+                first.append((tuple(world.pos_error_T), tuple(rec.F_Tool_T)))
+
+        result = real_run_task(session, task, scenario, variant=variant, observer=observer,
+                               **kwargs)
+        draws.setdefault(variant, []).append((scenario, *first[0]))
+        return result
+
+    monkeypatch.setattr(scheduler, "run_task", spy)
+    spec = ExperimentSpec(arms=tuple(parse_arm(a) for a in TOUCH_ARMS.split(",")), trials=3,
+                          overrides=("noise_n=0.3",))
+    report = run_experiment(spec, None, workers=1)
+    assert set(draws) == {"new", "legacy_direct"}
+    assert len(draws["new"]) == len(draws["legacy_direct"]) == 3
+    for seed, (new, legacy) in enumerate(zip(draws["new"], draws["legacy_direct"])):
+        assert new == legacy, seed
+        assert new[0].seed == seed and new[0].noise_n == 0.3
+    assert len({d[1] for d in draws["new"]}) == 3, "the seeds drew the same pose error"
+    assert {a: c["trials"] for a, c in report["arms"].items()} == {
+        "crs:new:touch(d2)": 3, "crs:legacy_direct:touch(d2)": 3}
