@@ -261,3 +261,16 @@ def test_arms_get_the_same_draws_run_by_run(monkeypatch: pytest.MonkeyPatch) -> 
     assert len({d[1] for d in draws["new"]}) == 3, "the seeds drew the same pose error"
     assert {a: c["trials"] for a, c in report["arms"].items()} == {
         "crs:new:touch(d2)": 3, "crs:legacy_direct:touch(d2)": 3}
+
+
+def test_docs_python_example_runs(capsys: pytest.CaptureFixture[str]) -> None:
+    text = (ROOT / "docs" / "experiment.md").read_text(encoding="utf-8")
+    block = text.split("```python\n", 1)[1].split("```", 1)[0]
+    exec(compile(block, "docs/experiment.md", "exec"), {"__name__": "docs_experiment_md"})
+    lines = capsys.readouterr().out.splitlines()
+    assert lines == [
+        "noise_n=0.2 crs:new:touch(d2) 2 trials",
+        "noise_n=0.2 crs:legacy_direct:touch(d2) 2 trials",
+        "noise_n=0.6 crs:new:touch(d2) 2 trials",
+        "noise_n=0.6 crs:legacy_direct:touch(d2) 2 trials",
+    ]
