@@ -57,6 +57,7 @@ from crs_py.errors import CrsError, ParameterError, PrologError, SkillError
 from crs_py.prolog_engine import PrologEngine, Text, Value
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult
+from crs_py.variants import VARIANT_ALIASES, VARIANTS, canonical_variant, check_variant
 
 if TYPE_CHECKING:  # the scheduler imports this module; import it lazily
     from crs_py.scheduler import SchedulerConfig
@@ -92,21 +93,6 @@ def skill_error_message(term: str) -> str | None:
         return None
     text = re.sub(r"\\(.)", lambda g: {"n": " ", "t": " "}.get(g.group(1), g.group(1)), m.group(2))
     return text if text.startswith(("skill ", "task ")) else None
-
-VARIANTS = ("new", "legacy")
-"""The automaton variants: the paper's (``new``) and the earlier one [21]."""
-
-
-def check_variant(variant: str) -> str:
-    """Return ``variant`` if it is one of :data:`VARIANTS`.
-
-    Raises:
-        ParameterError: Any other value (key ``variant``).
-    """
-    if variant not in VARIANTS:
-        raise ParameterError("variant", f"{variant!r} is not one of {', '.join(VARIANTS)}")
-    return variant
-
 
 def _check_limit(key: str, value: object) -> float:
     """A time limit in seconds: a number >= 0 (0: no limit)."""
@@ -376,7 +362,7 @@ class Session:
             UnknownSkillError: No such name in the skill base.
             ParameterError: A malformed name or an unknown variant.
         """
-        check_variant(variant)
+        variant = check_variant(variant)
         return self._json_call("crs_fsa_json", [name, variant], "name", name)
 
     def reduce(self, task: str) -> dict[str, Any]:
@@ -566,6 +552,6 @@ class Session:
 
 
 __all__ = [
-    "Session", "library_dir", "check_variant", "LIBRARY_FILE", "VARIANTS", "Observer", "Text",
-    "LOAD_TIME_LIMIT_S", "QUERY_TIME_LIMIT_S",
+    "Session", "library_dir", "check_variant", "canonical_variant", "VARIANT_ALIASES", "LIBRARY_FILE",
+    "VARIANTS", "Observer", "Text", "LOAD_TIME_LIMIT_S", "QUERY_TIME_LIMIT_S",
 ]
