@@ -73,6 +73,7 @@ from crs_py.errors import (
     SkillFileError,
     UnknownSkillError,
 )
+from crs_py.outcome import hide_variables
 
 
 class Text(str):
@@ -677,8 +678,8 @@ class PrologEngine:
         finally:
             api.cut_query(qid)
         if isinstance(message, str) and message:
-            return f"Prolog error: {message} [{text}]"
-        return f"Prolog error: {text}"
+            return hide_variables(f"Prolog error: {message} [{text}]")
+        return hide_variables(f"Prolog error: {text}")
 
     # ------------------------------------------------------------ conversion
 
@@ -776,10 +777,10 @@ class PrologEngine:
                 culprit = self._get(arg2)
                 shown = culprit if isinstance(culprit, str) else str(culprit)
                 if what == "skill":
-                    return UnknownSkillError(shown, text)
+                    return UnknownSkillError(hide_variables(shown))
                 if what == "parameter":
-                    return ParameterError(shown, f"unknown parameter ({text})")
-        return PrologError(text, f"Prolog error: {text}")
+                    return ParameterError(shown, hide_variables(f"unknown parameter ({text})"))
+        return PrologError(text, hide_variables(f"Prolog error: {text}"))
 
     def _is(self, term: int, name: str, arity: int) -> bool:
         api = self._api

@@ -35,6 +35,7 @@ from typing import TYPE_CHECKING, Any
 from crs_py.errors import CrsError, InputError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
+from crs_py.outcome import Outcome
 from crs_py.sensor import SensorReading
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
@@ -189,7 +190,7 @@ class Scheduler:
             reason = "believed_success_not_inserted"
         return RunResult(
             success=success,
-            reason="inserted" if success and inserts else reason,
+            reason=Outcome("inserted" if success and inserts else reason),
             sim_time_s=world.time_s,
             peak_force_n=self.peak_force_n,
             insertion_depth_mm=world.insertion_depth_m() * 1e3,
@@ -261,7 +262,7 @@ class Scheduler:
             cur = live.get(kind)
             if cur is not None and cur.name != name:
                 if kind == "stage":
-                    self.steps.append(Step(cur.name, final, cur.t_start_s, t_s))
+                    self.steps.append(Step(cur.name, Outcome(final), cur.t_start_s, t_s))
                 del live[kind]
             if name and kind not in live:
                 live[kind] = _Live(name, t_s, self._limit_for(kind, name))
@@ -365,7 +366,8 @@ class Scheduler:
     def _close_stage(self, live: dict[str, _Live], why: str | None) -> None:
         cur = live.pop("stage", None)
         if cur is not None:
-            self.steps.append(Step(cur.name, why or "end", cur.t_start_s, self.cell.world.time_s))
+            self.steps.append(
+                Step(cur.name, Outcome(why or "end"), cur.t_start_s, self.cell.world.time_s))
 
     def _record(
         self, reading: SensorReading, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
@@ -404,8 +406,10 @@ def run_task(
 
     cell = Cell(scenario, gui=gui, kb=part_facts(scenario, session))
     try:
-        return Scheduler(
+        result = Scheduler(
             session, cell, variant=variant, config=config, trace=trace, observer=observer
         ).run(task)
+        result.scenario = scenario
+        return result
     finally:
         cell.close()

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from crs_py.errors import SafetyStop, SensorFault, UnreachablePoseError
+from crs_py.outcome import Outcome
 from crs_py.scenario import Scenario
 from crs_py.sensor import SensorReading
 from crs_py.trace import Observer, RunResult, Step, TickRecord
@@ -90,7 +91,7 @@ class _Run:
         self.t_start = self.cell.world.time_s
 
     def end(self, final: str) -> None:
-        self.steps.append(Step(self.process, final, self.t_start, self.cell.world.time_s))
+        self.steps.append(Step(self.process, Outcome(final), self.t_start, self.cell.world.time_s))
 
 
 def _force(rng: tuple[float, float], speed: float, output: str = "hold") -> dict[str, Any]:
@@ -214,12 +215,13 @@ def run_scripted(
             reason = "inserted" if success else "not_inserted"
         return RunResult(
             success=success,
-            reason=reason,
+            reason=Outcome(reason),
             sim_time_s=world.time_s,
             peak_force_n=run.peak,
             insertion_depth_mm=world.insertion_depth_m() * 1e3,
             steps=run.steps,
             trace=run.records,
+            scenario=scenario,
         )
     finally:
         run.cell.close()

@@ -10,7 +10,10 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
+from crs_py.outcome import Outcome, as_outcome
+
 if TYPE_CHECKING:
+    from crs_py.scenario import Scenario
     from crs_py.sensor import SensorReading
     from crs_sim.world import World
 
@@ -74,12 +77,29 @@ Observer = Callable[["World", TickRecord], None]
 
 @dataclass
 class Step:
-    """One executed process (control skill) of a run, for the timeline."""
+    """One executed process (control skill) of a run, for the timeline.
+
+    Attributes:
+        process: The control skill (or controller phase), e.g. ``"approach_to(d2)"``.
+        final: How it ended (:class:`~crs_py.outcome.Outcome`; a plain ``str``
+            given here is parsed into one): its Final states (``[d2-[l,s]]``),
+            a failure (``failed(d2,touch_to(d2),[l,l])``) or ``timeout``...
+        t_start_s: Simulated time it started, s.
+        t_end_s: Simulated time it ended, s.
+    """
 
     process: str
-    final: str
+    final: Outcome
     t_start_s: float
     t_end_s: float
+
+    def __post_init__(self) -> None:
+        self.final = as_outcome(self.final)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON form: process, final (structured, see Outcome.to_dict), times (s)."""
+        return {"process": self.process, "final": self.final.to_dict(),
+                "t_start_s": self.t_start_s, "t_end_s": self.t_end_s}
 
 
 @dataclass
@@ -88,29 +108,41 @@ class RunResult:
 
     Attributes:
         success: True when the shaft bottom reached the hole bottom within tolerance.
-        reason: Why the run ended (``"inserted"``, ``"force_limit"``, ``"timeout"``...).
+        reason: Why the run ended, an :class:`~crs_py.outcome.Outcome` (a ``str``
+            such as ``"inserted"``, ``"force_limit"``, ``"timeout(task)"``, with
+            ``kind``, ``skill``, ``process``, ``direction``, ``state`` and a
+            plain-words ``message``); a plain ``str`` given here is parsed.
         sim_time_s: Simulated time used, s.
         peak_force_n: Largest measured contact force magnitude, N.
         insertion_depth_mm: Ground-truth depth of the shaft bottom below the hole mouth.
         steps: Executed processes in order.
         trace: Per-tick records (may be empty when tracing is off).
+        scenario: The scenario the run was built from (None when unknown).
     """
 
     success: bool
-    reason: str
+    reason: Outcome
     sim_time_s: float
     peak_force_n: float
     insertion_depth_mm: float
     steps: list[Step] = field(default_factory=list)
     trace: list[TickRecord] = field(default_factory=list)
+    scenario: "Scenario | None" = None
+
+    def __post_init__(self) -> None:
+        self.reason = as_outcome(self.reason)
 
     def summary(self) -> dict[str, Any]:
-        """The JSON-ready summary (no per-tick trace)."""
+        """The JSON-ready summary (no per-tick trace, no scenario).
+
+        ``reason`` and each step's ``final`` are objects (see
+        :meth:`crs_py.outcome.Outcome.to_dict`); their ``text`` is the term.
+        """
         return {
             "success": self.success,
-            "reason": self.reason,
+            "reason": self.reason.to_dict(),
             "sim_time_s": round(self.sim_time_s, 6),
             "peak_force_n": round(self.peak_force_n, 4),
             "insertion_depth_mm": round(self.insertion_depth_mm, 4),
-            "steps": [vars(s) for s in self.steps],
+            "steps": [s.to_dict() for s in self.steps],
         }

@@ -277,7 +277,7 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
     """The human summary of a run."""
     lines = [
         f"{report['task']} ({report['controller']} controller): "
-        f"{'SUCCESS' if report['success'] else 'FAILED'} ({report['reason']})",
+        f"{'SUCCESS' if report['success'] else 'FAILED'} ({report['reason']['message']})",
         f"  simulated time  {report['sim_time_s']:.3f} s",
         f"  peak force      {report['peak_force_n']:.2f} N",
         f"  insertion depth {report['insertion_depth_mm']:.3f} mm",
@@ -286,7 +286,7 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
     if steps:
         lines.append("  steps:")
         for s in steps:
-            final = f" -> {s['final']}" if s.get("final") else ""
+            final = f" -> {s['final']['message']}" if s.get("final") else ""
             lines.append(f"    {s['t_start_s']:7.3f}-{s['t_end_s']:7.3f} s  {s['process']}{final}")
     if out_dir is not None:
         lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, plot.png, final.png, run.gif)")
