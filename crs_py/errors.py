@@ -9,6 +9,8 @@ run time (a sensor fault, an unreachable pose, a force-limit stop).
 
 from __future__ import annotations
 
+from typing import Sequence
+
 
 class CrsError(Exception):
     """Root of every error raised by crs."""
@@ -38,12 +40,21 @@ class SkillFileError(InputError):
 
 
 class UnknownSkillError(InputError):
-    """A task, skill, control skill or primitive name that the skill base lacks."""
+    """A task, skill, control skill or primitive name that the skill base lacks.
 
-    def __init__(self, name: str, detail: str = "") -> None:
+    Attributes:
+        name: The name as given.
+        known: The names the skill base has (empty when not looked up).
+        suggestion: The closest known name ("did you mean"), or None.
+    """
+
+    def __init__(self, name: str, detail: str = "", *, known: Sequence[str] = (),
+                 suggestion: str | None = None, hint: str = "") -> None:
         self.name = name
+        self.known = tuple(known)
+        self.suggestion = suggestion
         msg = f"unknown skill: {name}"
-        super().__init__(f"{msg} ({detail})" if detail else msg)
+        super().__init__((f"{msg} ({detail})" if detail else msg) + hint)
 
 
 class ParameterError(InputError):

@@ -45,12 +45,13 @@ from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
 
-from crs_py.errors import CrsError, ParameterError, PrologError
+from crs_py.errors import CrsError, ParameterError, PrologError, UnknownSkillError
 from crs_py.prolog_engine import PrologEngine, Text, Value
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult
 
 if TYPE_CHECKING:  # the scheduler imports this module; import it lazily
+    from crs_py.catalog import Entry
     from crs_py.scheduler import SchedulerConfig
 
 LIBRARY_FILE = "crs.pl"
@@ -362,6 +363,8 @@ class Session:
             result = self._engine.call(self._api_module, pred, args, 1)
         except PrologError as exc:
             raise self._as_input_error(exc, key, what) from exc
+        except UnknownSkillError as exc:
+            raise self._with_known(exc) from None
         if result is None:
             raise CrsError(f"{pred} failed for {what}")
         text = result[0]
@@ -374,6 +377,26 @@ class Session:
         if not isinstance(decoded, dict):
             raise CrsError(f"{pred} returned {type(decoded).__name__}, expected an object")
         return decoded
+
+    def catalog(self) -> "list[Entry]":
+        """Every task, skill, control skill and primitive, with its file and line.
+
+        See :func:`crs_py.catalog.catalog` (the data of ``crs list``).
+        """
+        from crs_py.catalog import catalog
+
+        return catalog(self)
+
+    def _with_known(self, exc: UnknownSkillError) -> UnknownSkillError:
+        """``exc`` with the known names and a "did you mean" (itself if it has them)."""
+        if exc.known or self._api_module != "crs":
+            return exc
+        from crs_py.catalog import unknown_name
+
+        try:
+            return unknown_name(exc.name, self.catalog())
+        except CrsError:
+            return exc
 
     @staticmethod
     def _as_input_error(exc: PrologError, key: str, value: str) -> CrsError:

@@ -6,6 +6,7 @@
             crs_dry_run_json/4,
             crs_kb_json/1,
             crs_skills_json/1,
+            crs_catalog_json/1,
             crs_exec_start/3,
             crs_exec_tick_json/3,
             crs_exec_tick/5,
@@ -375,6 +376,43 @@ crs_skills_json(Json) :-
               rule_kind(H, B, K) ),
             List),
     json_text(List, Json).
+
+%!  crs_catalog_json(-Json) is det.
+%
+%   JSON text listing everything a task can be made of, in load order:
+%   every stored rule (kind `task`, `skill`, `control_skill` or `rule`)
+%   and every primitive (kind `primitive`), each as
+%   `{name, kind, head, body, file, line}`. Name is the functor, Head the
+%   head with its arguments as variables (`touch(A)`); a primitive's Body
+%   is its quantity and target, e.g. `position to s`.
+
+crs_catalog_json(Json) :-
+    findall(E, catalog_entry(E), List),
+    json_text(List, Json).
+
+%!  catalog_entry(-Entry) is nondet.
+%
+%   One entry of crs_catalog_json/1: the rules first, then the primitives.
+
+catalog_entry(_{name: N, kind: K, head: HT, body: BT, file: F, line: L}) :-
+    skill_rule(H, B, F, L),
+    functor(H, N, _),
+    copy_term(H-B, H1-B1),
+    numbervars(H1-B1, 0, _),
+    term_text(H1, HT),
+    term_text(B1, BT),
+    rule_kind(H, B, K).
+catalog_entry(_{name: N, kind: primitive, head: N, body: BT, file: F, line: L}) :-
+    clause(fsa:primitive(N, Q, T), true, Ref),
+    format(string(BT), "~w to ~w", [Q, T]),
+    (   clause_property(Ref, file(F0))
+    ->  F = F0
+    ;   F = ''
+    ),
+    (   clause_property(Ref, line_count(L0))
+    ->  L = L0
+    ;   L = 0
+    ).
 
 %!  rule_kind(+Head, +Body, -Kind) is det.
 %

@@ -96,6 +96,19 @@ test(exec_handle_roundtrip) :-
     crs_exec_stop(Id),
     catch(crs_exec_info_json(Id, _), error(existence_error(execution, Id), _), true).
 
+test(catalog_lists_every_kind_with_file_and_line) :-
+    crs_catalog_json(J),
+    json(J, L),
+    forall(member(K-N, ["task"-"peg_in_hole", "skill"-"touch", "control_skill"-"approach_to",
+                        "primitive"-"force_check"]),
+           ( member(E, L), get_dict(name, E, N), !,
+             get_dict(kind, E, K1), get_dict(line, E, Line), get_dict(file, E, File),
+             assertion(K1 == K),
+             assertion(Line > 0),
+             assertion(sub_string(File, _, _, 0, ".pl")) )),
+    aggregate_all(count, (member(E, L), get_dict(kind, E, "primitive")), NP),
+    assertion(NP =:= 8).
+
 test(kb_json_and_override) :-
     kb_reset,
     crs_kb_json(J0),
