@@ -7,6 +7,7 @@
             crs_kb_json/1,
             crs_skills_json/1,
             crs_catalog_json/1,
+            crs_catalog/1,
             crs_exec_start/3,
             crs_exec_tick_json/3,
             crs_exec_tick/5,
@@ -384,11 +385,18 @@ crs_skills_json(Json) :-
 %   and every primitive (kind `primitive`), each as
 %   `{name, kind, head, body, file, line}`. Name is the functor, Head the
 %   head with its arguments as variables (`touch(A)`); a primitive's Body
-%   is its quantity and target, e.g. `position to s`.
+%   is its quantity and target, e.g. `position to s`, `force check`.
 
 crs_catalog_json(Json) :-
-    findall(E, catalog_entry(E), List),
+    crs_catalog(List),
     json_text(List, Json).
+
+%!  crs_catalog(-Entries) is det.
+%
+%   The entries of crs_catalog_json/1 as a list of dicts.
+
+crs_catalog(Entries) :-
+    findall(E, catalog_entry(E), Entries).
 
 %!  catalog_entry(-Entry) is nondet.
 %
@@ -404,7 +412,10 @@ catalog_entry(_{name: N, kind: K, head: HT, body: BT, file: F, line: L}) :-
     rule_kind(H, B, K).
 catalog_entry(_{name: N, kind: primitive, head: N, body: BT, file: F, line: L}) :-
     clause(fsa:primitive(N, Q, T), true, Ref),
-    format(string(BT), "~w to ~w", [Q, T]),
+    (   T == check
+    ->  format(string(BT), "~w check", [Q])
+    ;   format(string(BT), "~w to ~w", [Q, T])
+    ),
     (   clause_property(Ref, file(F0))
     ->  F = F0
     ;   F = ''

@@ -5,7 +5,8 @@
             set_scenario/2,
             scenario/2,
             world_state/1,
-            crs_help/0
+            crs_help/0,
+            skills/0
           ]).
 
 /** <module> The predicates of the crs REPL
@@ -333,9 +334,37 @@ help_line('  run(+Task, -Result)              run Task in a fresh world').
 help_line('  run(+Task, -Result, +Options)    fsa(new|legacy), seed(N), set(Key,Value),').
 help_line('                                   world(fresh|continue), time_limit(S)').
 help_line('  reduce(+Task, -Tree)             the reduction tree of Task').
+help_line('  skills                           every task, skill, control skill, primitive').
 help_line('  reset_world                      a fresh world, same scenario').
 help_line('  scenario(?Key, ?Value)           the scenario parameters').
 help_line('  set_scenario(+Key, +Value)       change one for the runs that follow').
 help_line('  world_state(-State)              the live world (ground truth)').
 help_line('  [my_skills].  or  consult(File)  load skills written in a file').
 help_line('  Ctrl-D or halt.                  leave').
+
+%!  skills is det.
+%
+%   Print every task, skill, control skill and primitive of the skill
+%   base (crs_catalog/1), one a line: kind, head, body and file:line
+%   (as `crs list` does).
+
+skills :-
+    crs_catalog(Entries),
+    forall(( member(Kind, [task, skill, control_skill, primitive, rule]),
+             member(E, Entries),
+             get_dict(kind, E, KindText),
+             atom_string(Kind, KindText) ),
+           skill_line(E)).
+
+%!  skill_line(+Entry) is det.
+%
+%   Print one entry of crs_catalog/1: kind, head, body, file:line.
+
+skill_line(E) :-
+    get_dict(head, E, Head),
+    get_dict(body, E, Body),
+    get_dict(file, E, File),
+    get_dict(line, E, Line),
+    get_dict(kind, E, Kind),
+    file_base_name(File, Base),
+    format("~w~t~15|~w~t~33|~w~t~96|~w:~w~n", [Kind, Head, Body, Base, Line]).

@@ -168,6 +168,17 @@ test(help_prints) :-
     with_output_to(string(S), crs_help),
     assertion(sub_string(S, _, _, _, "run(+Task, -Result)")).
 
+test(skills_lists_every_kind_with_file_and_line) :-
+    with_output_to(string(S), skills),
+    split_string(S, "\n", "", Lines0),
+    exclude(==(""), Lines0, Lines),
+    Lines = [First|_],
+    assertion(sub_string(First, 0, _, _, "task")),
+    assertion(sub_string(First, _, _, _, "peg_in_hole")),
+    assertion(sub_string(First, _, _, _, "skill_base.pl:")),
+    include([L]>>sub_string(L, 0, _, _, "primitive"), Lines, Prims),
+    length(Prims, 8).
+
 :- end_tests(repl).
 
 message_text(Term, Text) :-
