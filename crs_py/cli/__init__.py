@@ -17,22 +17,46 @@ from crs_py.errors import CrsError, InputError
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand registered."""
-    from crs_py.cli import bench_cmd, fsa_cmd, list_cmd, reduce_cmd, repl_cmd, run_cmd
+    from crs_py import __version__
+    from crs_py.cli import (
+        bench_cmd,
+        completion_cmd,
+        fsa_cmd,
+        list_cmd,
+        reduce_cmd,
+        repl_cmd,
+        run_cmd,
+    )
+    from crs_py.cli._parser import CrsParser
 
-    parser = argparse.ArgumentParser(
+    parser = CrsParser(
         prog="crs",
         description="Robot assembly skills as Prolog rules, run on a simulated arm.",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
-    for module in (fsa_cmd, reduce_cmd, run_cmd, list_cmd, repl_cmd, bench_cmd):
+    parser.add_argument("--version", action="version", version=f"crs {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=CrsParser)
+    for module in (run_cmd, list_cmd, reduce_cmd, fsa_cmd, repl_cmd, bench_cmd,
+                   completion_cmd):
         module.add_parser(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point of ``crs``; returns the exit status."""
+    """Entry point of ``crs``; returns the exit status.
+
+    Bare ``crs`` prints the help (exit 0). When the shell asks for
+    completions (argcomplete's ``_ARGCOMPLETE``), this answers and exits.
+    """
+    import argcomplete
+
     parser = build_parser()
-    args = parser.parse_args(argv)
+    argcomplete.autocomplete(parser)
+    words = sys.argv[1:] if argv is None else list(argv)
+    if not words:
+        parser.print_help()
+        return 0
+    args = parser.parse_args(words)
     try:
         status: int = args.func(args)
     except InputError as exc:

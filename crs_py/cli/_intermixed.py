@@ -12,9 +12,11 @@ from __future__ import annotations
 import argparse
 from typing import Any, Sequence
 
+from crs_py.cli._parser import CrsParser
 
-class IntermixedParser(argparse.ArgumentParser):
-    """ArgumentParser whose known-args parsing is intermixed (leaf parsers only)."""
+
+class IntermixedParser(CrsParser):
+    """CrsParser whose known-args parsing is intermixed (leaf parsers only)."""
 
     _plain = False
 
@@ -22,12 +24,15 @@ class IntermixedParser(argparse.ArgumentParser):
         self, args: Sequence[str] | None = None, namespace: Any = None
     ) -> tuple[argparse.Namespace, list[str]]:
         if self._plain:
-            return super().parse_known_args(args, namespace)
+            return argparse.ArgumentParser.parse_known_args(self, args, namespace)
+        self.check_options(args)
         self._plain = True
         try:
-            return self.parse_known_intermixed_args(args, namespace)
+            ns, extras = self.parse_known_intermixed_args(args, namespace)
         finally:
             self._plain = False
+        self.check_extras(extras)
+        return ns, extras
 
 
 def make_intermixed(parser: argparse.ArgumentParser) -> argparse.ArgumentParser:

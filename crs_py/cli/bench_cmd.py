@@ -46,7 +46,7 @@ def _crs_options(parser: argparse.ArgumentParser) -> None:
                         help="ticks in contact timed per controller (default 1500)")
     parser.add_argument("--rounds", type=int, default=3, metavar="R",
                         help="rounds alternating the controllers (default 3)")
-    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
+    parser.add_argument("--variant", "--fsa", dest="fsa", choices=("new", "legacy"), default="new",
                         help="automaton variant of the CRS run (default new)")
     parser.add_argument("--phase", choices=("fit", "contact"), default="fit",
                         help="ticks timed: fit = sliding while pressing (default), "

@@ -53,8 +53,10 @@ def _common(parser: argparse.ArgumentParser) -> None:
     """The NAME, --variant and FILES arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', position_to_s")
-    parser.add_argument("--variant", choices=("new", "legacy"), default="new",
-                        help="the paper's automaton (new) or the earlier one (legacy)")
+    parser.add_argument("--variant", "--fsa", dest="variant", choices=("new", "legacy"),
+                        default="new",
+                        help="the paper's automaton (new) or the earlier one (legacy); "
+                             "--fsa is an alias")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first")
 

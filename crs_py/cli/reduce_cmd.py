@@ -81,7 +81,7 @@ def run(args: argparse.Namespace) -> int:
     with Session(args.files) as session:
         tree = session.reduce(args.task)
     if args.json:
-        print(json.dumps(tree, indent=2))
+        print(json.dumps(tree))
     else:
         print(format_tree(tree, os.getcwd()), end="")
     return 0

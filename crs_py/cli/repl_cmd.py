@@ -35,7 +35,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         metavar="KEY=VALUE",
                         help="set a scenario parameter (tuples as a,b,c); repeatable")
     parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
-    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
+    parser.add_argument("--variant", "--fsa", dest="fsa", choices=("new", "legacy"), default="new",
                         help="automaton variant of run/2 (default new)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
     parser.add_argument("--no-banner", dest="banner", action="store_false",

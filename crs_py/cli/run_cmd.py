@@ -97,13 +97,15 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
         description="Run an assembly task on the simulated arm. Exit status: "
                     "0 success, 1 the task ran and failed, 2 bad input.")
     make_intermixed(parser)
-    parser.add_argument("task", help="task to run, e.g. peg_in_hole or touch(d2)")
+    parser.add_argument("task", metavar="TASK", help="task to run, e.g. peg_in_hole or touch(d2)")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first (crs controller)")
     parser.add_argument("--controller", choices=sorted(CONTROLLERS), default=DEFAULT_CONTROLLER,
                         help=f"controller that drives the arm (default {DEFAULT_CONTROLLER})")
-    parser.add_argument("--fsa", choices=("new", "legacy"), default="new",
-                        help="automaton variant of the crs controller (default new)")
+    parser.add_argument("--variant", "--fsa", dest="fsa", choices=("new", "legacy"),
+                        default="new",
+                        help="automaton variant of the crs controller (default new; "
+                             "--fsa is an alias)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="set a scenario parameter (tuples as a,b,c); repeatable; "
@@ -162,7 +164,7 @@ def run(args: argparse.Namespace) -> int:
     result = controller(args, scenario, trace=out_dir is not None, observer=observer)
 
     report = {"task": args.task, "controller": args.controller,
-              "fsa": args.fsa if args.controller == "crs" else None, **result.summary(),
+              "variant": args.fsa if args.controller == "crs" else None, **result.summary(),
               "scenario": scenario.to_dict()}
     if out_dir is not None and observer is not None:
         _write_artefacts(out_dir, scenario, result, report, observer)
