@@ -297,6 +297,9 @@ class Session:
         self,
         task: str,
         *,
+        seed: int | None = None,
+        time_limit_s: float | None = None,
+        out: str | os.PathLike[str] | None = None,
         variant: str | None = None,
         trace: bool = True,
         observer: Observer | None = None,
@@ -314,6 +317,13 @@ class Session:
         Args:
             task: The task as text, e.g. ``"peg_in_hole"``, ``"touch(d2)"``
                 or a task of a consulted user file.
+            seed: Seed of every random draw for this run (default: the
+                scenario's); ``result.scenario`` records the one used.
+            time_limit_s: Simulated time limit of the whole task, s
+                (default: the config's, 30 s).
+            out: A directory to write the run's files to, as ``crs run
+                --out`` does: trace.jsonl, summary.json, scenario.toml,
+                plot.png, final.png, run.gif (created with its parents).
             variant: ``"new"`` or ``"legacy"``; default :attr:`variant`.
             trace: Keep one :class:`~crs_py.trace.TickRecord` per control
                 tick in ``result.trace`` (positions in T, m; forces in T, N).
@@ -328,16 +338,56 @@ class Session:
             force (N), insertion depth (mm), executed steps and the trace.
 
         Raises:
-            UnknownSkillError: The task is not in the skill base.
-            ParameterError: A malformed task or a bad variant (nothing moved).
+            UnknownSkillError: The task is not in the skill base (the message
+                names the known ones and the closest).
+            ParameterError: A malformed task, a bad variant, seed or time
+                limit (nothing moved).
+            InputError: ``out`` is not a directory that can be created.
         """
-        from crs_py.scheduler import run_task
+        import dataclasses
+
+        from crs_py.scheduler import SchedulerConfig, run_task
 
         chosen = self._variant if variant is None else check_variant(variant)
-        return run_task(
-            self, task, self._scenario,
-            variant=chosen, config=config, trace=trace, observer=observer, gui=gui,
-        )
+        scenario = self._scenario
+        if seed is not None:
+            scenario = Scenario.from_overrides([f"seed={seed}"], scenario)
+        if time_limit_s is not None:
+            if not isinstance(time_limit_s, (int, float)) or not 0.0 < time_limit_s < float("inf"):
+                raise ParameterError("time_limit_s",
+                                     f"expected a positive number of seconds, got {time_limit_s!r}")
+            config = dataclasses.replace(config or SchedulerConfig(),
+                                         task_time_limit_s=float(time_limit_s))
+        recorder = None
+        out_dir = None
+        if out is not None:
+            from crs_py.cli import run_cmd
+
+            out_dir = run_cmd.prepare_out(os.fspath(out))
+            limit = (config or SchedulerConfig()).task_time_limit_s
+            recorder = run_cmd.artefact_observer(scenario, limit)
+            trace = True
+            user_observer = observer
+
+            def both(world: Any, record: Any) -> None:
+                recorder(world, record)
+                if user_observer is not None:
+                    user_observer(world, record)
+
+            observer = both
+        try:
+            result = run_task(
+                self, task, scenario,
+                variant=chosen, config=config, trace=trace, observer=observer, gui=gui,
+            )
+        except UnknownSkillError as exc:
+            raise self._with_known(exc) from None
+        if out_dir is not None and recorder is not None:
+            from crs_py.cli import run_cmd
+
+            report = run_cmd.run_report(task, "crs", chosen, result, scenario)
+            run_cmd.write_artefacts(out_dir, scenario, result, report, recorder)
+        return result
 
     def kb(self) -> dict[str, Any]:
         """The knowledge base (parts, landmarks, parameters) as decoded JSON."""

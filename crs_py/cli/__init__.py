@@ -21,6 +21,7 @@ def build_parser() -> argparse.ArgumentParser:
     from crs_py.cli import (
         bench_cmd,
         completion_cmd,
+        examples_cmd,
         fsa_cmd,
         list_cmd,
         reduce_cmd,
@@ -37,7 +38,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
                                 parser_class=CrsParser)
     for module in (run_cmd, list_cmd, reduce_cmd, fsa_cmd, repl_cmd, bench_cmd,
-                   completion_cmd):
+                   examples_cmd, completion_cmd):
         module.add_parser(sub)
     return parser
 

@@ -117,7 +117,8 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         metavar="S", help="simulated time limit of the whole task, s (default 30)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.add_argument("--out", metavar="DIR",
-                        help="write trace.jsonl, plot.png, final.png, run.gif there")
+                        help="write trace.jsonl, summary.json, scenario.toml, plot.png, "
+                             "final.png and run.gif there")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
     parser.set_defaults(func=run)
 
@@ -149,31 +150,44 @@ def run(args: argparse.Namespace) -> int:
             raise InputError("--gui needs a display, and DISPLAY is not set "
                              "(run without --gui, or use --out DIR for pictures)")
     scenario = build_scenario(args)
-    out_dir = _prepare_out(args.out) if args.out else None
+    out_dir = prepare_out(args.out) if args.out else None
     controller = CONTROLLERS[args.controller]
 
     observer: _FinalFrameObserver | None = None
     if out_dir is not None:
-        from crs_sim.render import FrameRecorder
-
-        ticks_in_limit = args.time_limit_s * scenario.control_hz
-        every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
-        recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
-        observer = _FinalFrameObserver(recorder, scenario)
+        observer = artefact_observer(scenario, args.time_limit_s)
 
     result = controller(args, scenario, trace=out_dir is not None, observer=observer)
 
-    report = {"task": args.task, "controller": args.controller,
-              "variant": args.fsa if args.controller == "crs" else None, **result.summary(),
-              "scenario": scenario.to_dict()}
+    report = run_report(args.task, args.controller,
+                        args.fsa if args.controller == "crs" else None, result, scenario)
     if out_dir is not None and observer is not None:
-        _write_artefacts(out_dir, scenario, result, report, observer)
+        write_artefacts(out_dir, scenario, result, report, observer)
     if args.json:
         print(json.dumps(report, sort_keys=False))
     else:
         print(_readable(report, out_dir))
     sys.stdout.flush()
     return 0 if result.success else 1
+
+
+def run_report(task: str, controller: str, variant: str | None, result: RunResult,
+               scenario: Scenario) -> dict[str, Any]:
+    """The JSON report of a run (``--json``, ``summary.json``): task, controller,
+    variant, the result's summary and the scenario."""
+    return {"task": task, "controller": controller, "variant": variant, **result.summary(),
+            "scenario": scenario.to_dict()}
+
+
+def artefact_observer(scenario: Scenario, time_limit_s: float) -> "_FinalFrameObserver":
+    """The observer that records what :func:`write_artefacts` needs (GIF frames,
+    the final state) during a run of at most ``time_limit_s`` simulated seconds."""
+    from crs_sim.render import FrameRecorder
+
+    ticks_in_limit = time_limit_s * scenario.control_hz
+    every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
+    recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
+    return _FinalFrameObserver(recorder, scenario)
 
 
 class _FinalFrameObserver:
@@ -230,7 +244,7 @@ class _FinalFrameObserver:
             frames.append(final_small)
 
 
-def _prepare_out(path: str) -> Path:
+def prepare_out(path: str) -> Path:
     """Create the output directory (parents too).
 
     Raises:
@@ -246,9 +260,10 @@ def _prepare_out(path: str) -> Path:
     return out
 
 
-def _write_artefacts(out: Path, scenario: Scenario, result: RunResult,
-                     report: dict[str, Any], observer: _FinalFrameObserver) -> None:
-    """Write every ``--out`` file."""
+def write_artefacts(out: Path, scenario: Scenario, result: RunResult,
+                    report: dict[str, Any], observer: _FinalFrameObserver) -> None:
+    """Write every ``--out`` file: trace.jsonl, summary.json, scenario.toml,
+    plot.png, final.png and run.gif."""
     from crs_py.plot import plot_run
     from crs_py.tracefile import write_trace
     from crs_sim.render import save_gif, save_png
@@ -291,5 +306,6 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
             final = f" -> {s['final']['message']}" if s.get("final") else ""
             lines.append(f"    {s['t_start_s']:7.3f}-{s['t_end_s']:7.3f} s  {s['process']}{final}")
     if out_dir is not None:
-        lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, plot.png, final.png, run.gif)")
+        lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, summary.json, scenario.toml, "
+                     "plot.png, final.png, run.gif)")
     return "\n".join(lines)
