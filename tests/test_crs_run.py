@@ -81,7 +81,7 @@ def test_cli_json_contract() -> None:
     assert isinstance(steps, list) and steps
     for step in steps:
         assert set(step) >= {"process", "final", "t_start_s", "t_end_s"}
-    assert steps[0]["final"] == "[d2-[l,s]]" or steps[0]["final"].startswith("[d2-")
+    assert steps[0]["final"]["text"] == "[d2-[l,s]]" or steps[0]["final"]["text"].startswith("[d2-")
 
 
 def test_cli_readable_output_has_tree_timeline_and_result() -> None:
@@ -99,7 +99,7 @@ def test_user_file_task_runs_from_the_cli() -> None:
     report = last_json(proc.stdout)
     processes = [s["process"] for s in report["steps"]]  # type: ignore[index]
     assert processes[-1] == "touch_to(d1)", processes
-    assert report["steps"][-1]["final"] == "[d1-[s,s]]"  # type: ignore[index]
+    assert report["steps"][-1]["final"]["text"] == "[d1-[s,s]]"  # type: ignore[index]
 
 
 # ------------------------------------------------------------------- faults
@@ -108,7 +108,7 @@ def test_user_file_task_runs_from_the_cli() -> None:
 def test_sensor_dropout_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
     assert proc.returncode == 1, proc.stderr
-    assert last_json(proc.stdout)["reason"] == "sensor_fault"
+    assert last_json(proc.stdout)["reason"]["text"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
 
 
@@ -116,7 +116,7 @@ def test_task_time_out_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--time-limit", "0.5")
     assert proc.returncode == 1, proc.stderr
     report = last_json(proc.stdout)
-    assert report["reason"] == "timeout(task)"
+    assert report["reason"]["text"] == "timeout(task)"
     assert float(report["sim_time_s"]) <= 0.6  # type: ignore[arg-type]
 
 
@@ -124,7 +124,7 @@ def test_force_limit_stop_holds_below_the_limit() -> None:
     proc = crs("run", "ram", str(EXAMPLES / "ram.pl"), "--json")
     assert proc.returncode == 1, proc.stderr
     report = last_json(proc.stdout)
-    assert report["reason"] == "force_limit"
+    assert report["reason"]["text"] == "force_limit"
     assert float(report["peak_force_n"]) < 40.0  # type: ignore[arg-type]
 
 
@@ -148,9 +148,9 @@ def test_time_limit_declared_in_a_skill_file() -> None:
     proc = crs("run", "quick_touch", str(EXAMPLES / "quick_touch.pl"), "--json")
     assert proc.returncode == 1, proc.stderr
     report = last_json(proc.stdout)
-    assert report["reason"] == "timeout(touch_to(d2))"
+    assert report["reason"]["text"] == "timeout(touch_to(d2))"
     last = report["steps"][-1]  # type: ignore[index]
-    assert last["process"] == "touch_to(d2)" and last["final"] == "timeout"
+    assert last["process"] == "touch_to(d2)" and last["final"]["text"] == "timeout"
     assert last["t_end_s"] - last["t_start_s"] == pytest.approx(0.2, abs=0.01)
 
 
