@@ -303,7 +303,10 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
     if steps:
         lines.append("  steps:")
         for s in steps:
-            final = f" -> {s['final']['message']}" if s.get("final") else ""
+            fin = s.get("final") or {}
+            # states stay compact ([d2-[l,s]]); anything else in words
+            shown = fin.get("text") if fin.get("kind") in ("states", "state") else fin.get("message")
+            final = f" -> {shown}" if shown else ""
             lines.append(f"    {s['t_start_s']:7.3f}-{s['t_end_s']:7.3f} s  {s['process']}{final}")
     if out_dir is not None:
         lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, summary.json, scenario.toml, "
