@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Sequence
 
 from crs_py.errors import InputError
+from crs_py.outcome import Outcome
 from crs_py.trace import RunResult, Step, TickRecord
 
 #: Task-frame axes as the paper names its directions (x = d1, y = d3, z = d2).
@@ -61,7 +62,7 @@ def steps_from_trace(trace: Sequence[TickRecord]) -> list[Step]:
         if steps and steps[-1].process == record.process:
             steps[-1].t_end_s = record.t_s
         else:
-            steps.append(Step(record.process, "", t_prev, record.t_s))
+            steps.append(Step(record.process, Outcome(""), t_prev, record.t_s))
         t_prev = record.t_s
     return [s for s in steps if s.process]
 

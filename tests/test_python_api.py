@@ -1,15 +1,12 @@
 """Tests of the Python API, ``crs_py.Session``, with real SWI-Prolog and PyBullet.
 
-The runs are short (``touch(d2)``, about 1.4 s of simulated time); the example
-of ``docs/python.md`` is extracted from the document and executed as it stands.
+The runs are short (``touch(d2)``, about 1.4 s of simulated time); the examples
+of ``docs/python.md`` are run, and their output compared, by ``tests/test_docs.py``.
 """
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
-import io
-import re
 from pathlib import Path
 
 import pytest
@@ -20,30 +17,9 @@ from crs_py.errors import ParameterError, SkillFileError, UnknownSkillError
 from crs_py.scenario import Scenario
 from crs_py.trace import RunResult, TickRecord
 
-DOC = Path(__file__).resolve().parent.parent / "docs" / "python.md"
-
-
-def python_blocks(text: str) -> list[str]:
-    return re.findall(r"^```python\n(.*?)^```", text, flags=re.S | re.M)
-
-
 def test_session_is_exported_from_the_package() -> None:
     assert crs_py.Session is Session
     assert "Session" in crs_py.__all__
-
-
-def test_doc_example_runs() -> None:
-    blocks = python_blocks(DOC.read_text())
-    assert len(blocks) == 1
-    out = io.StringIO()
-    with contextlib.redirect_stdout(out):
-        exec(compile(blocks[0], str(DOC), "exec"), {"__name__": "docs_python_md"})
-    printed = out.getvalue()
-    assert printed.startswith("press_down skill ['touch(d2)']\n")
-    assert "True success" in printed
-    assert "approach_to(d2)" in printed and "touch_to(d2)" in printed
-    assert "legacy: True success 0 records" in printed
-    assert "error: unknown skill: wiggle(d2)" in printed
 
 
 def test_run_returns_the_result_with_trace_and_steps(tmp_path: Path) -> None:
