@@ -84,7 +84,8 @@ def rpy_to_matrix(roll: float, pitch: float, yaw: float) -> Mat:
     Rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
     Ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
     Rz = np.array([[cy, -sy, 0.0], [sy, cy, 0.0], [0.0, 0.0, 1.0]])
-    return Rz @ Ry @ Rx
+    R: NDArray[np.float64] = Rz @ Ry @ Rx
+    return R
 
 
 def make_pose(p: Vec, R: Mat | None = None) -> Mat:
@@ -222,4 +223,5 @@ class TaskFrames:
 
     def vector_B_to_T(self, v_B: Vec) -> NDArray[np.float64]:
         """A free vector (force, velocity) from B's axes into T's axes."""
-        return self._X_TB[:3, :3] @ np.asarray(v_B, dtype=float)
+        v_T: NDArray[np.float64] = self._X_TB[:3, :3] @ np.asarray(v_B, dtype=float)
+        return v_T

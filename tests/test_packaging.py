@@ -75,3 +75,70 @@ def test_distribution_contains_prolog_sources_and_sim_and_runs(tmp_path: Path) -
     for path in json.loads(first):
         assert Path(path).resolve().is_relative_to(tree.resolve()), path
     assert json.loads(second)["states"] == 10
+
+
+USER_SCRIPT = '''\
+"""A user's script: typed use of the installed package."""
+from pathlib import Path
+
+from crs_py import Session
+from crs_py.catalog import Entry
+from crs_py.outcome import Outcome
+from crs_py.plot import plot_run
+from crs_py.scenario import Scenario
+from crs_py.trace import RunResult
+from crs_sim.render import FrameRecorder, save_gif
+
+
+def touch(out: Path) -> tuple[bool, str, list[str]]:
+    recorder = FrameRecorder(every=25, max_frames=10, size=(64, 48))
+    with Session(scenario=Scenario(seed=2)) as session:
+        result: RunResult = session.run("touch(d2)", seed=3, time_limit_s=2.0, observer=recorder)
+        names: list[Entry] = session.catalog()
+    plot_run(result, out / "plot.png")
+    save_gif(recorder.frames, out / "run.gif", 40)
+    reason: Outcome = result.reason
+    return result.success, reason.message, [e.name for e in names]
+'''
+
+
+def test_mypy_strict_passes_on_the_package() -> None:
+    proc = subprocess.run([sys.executable, "-m", "mypy", "--strict", "crs_py", "sim/crs_sim"],
+                          cwd=ROOT, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stdout[-4000:]
+
+
+def test_installed_wheel_is_typed_has_examples_and_a_user_script_passes_mypy_strict(
+        tmp_path: Path) -> None:
+    """pip-installs the built wheel (no deps, no index) into a fresh venv that sees the
+    system's packages (numpy, mypy...) but not this checkout, then type-checks a user
+    script against it with ``mypy --strict`` and copies the packaged examples out."""
+    proc = subprocess.run(
+        [sys.executable, "-m", "pip", "wheel", ".", "--no-deps", "--no-build-isolation",
+         "-q", "-w", str(tmp_path / "dist")],
+        cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    (wheel,) = (tmp_path / "dist").glob("crs-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    assert {"crs_py/py.typed", "crs_sim/py.typed", "crs_py/examples/ram.pl"} <= names
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--without-pip", "--system-site-packages",
+                    str(venv)], check=True, timeout=120)
+    python = venv / "bin" / "python"
+    proc = subprocess.run([str(python), "-m", "pip", "install", "-q", "--no-deps", "--no-index",
+                           str(wheel)], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr[-3000:]
+    user = tmp_path / "user_script.py"
+    user.write_text(USER_SCRIPT, encoding="utf-8")
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "CRS_PROLOG_DIR")}
+    proc = subprocess.run([str(python), "-m", "mypy", "--strict", "--no-incremental",
+                           "--cache-dir", str(tmp_path / "cache"), str(user)],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=600, env=env)
+    assert proc.returncode == 0, proc.stdout[-4000:]
+    where = subprocess.run([str(python), "-c", "import crs_py; print(crs_py.__file__)"],
+                           cwd=tmp_path, capture_output=True, text=True, timeout=60, env=env)
+    assert Path(where.stdout.strip()).is_relative_to(venv), where.stdout  # not the checkout
+    proc = subprocess.run([str(venv / "bin" / "crs"), "examples", str(tmp_path / "ex")],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=120, env=env)
+    assert proc.returncode == 0, proc.stderr
+    assert (tmp_path / "ex" / "ram.pl").read_bytes() == (ROOT / "examples" / "ram.pl").read_bytes()

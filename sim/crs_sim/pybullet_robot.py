@@ -175,7 +175,7 @@ class PyBulletRobot(RobotLibrary):
         self._weight_W = np.array([0.0, 0.0, -9.81]) * world.spec.shaft_mass_kg
         self._joints = list(ARM_JOINTS)
         self._gains = [MOTOR_POSITION_GAIN] * len(ARM_JOINTS)
-        self._g_B = self._X_BW[:3, :3] @ np.array([0.0, 0.0, -9.81])
+        self._g_B: NDArray[np.float64] = self._X_BW[:3, :3] @ np.array([0.0, 0.0, -9.81])
         self._noise_n = float(sc.noise_n)
         self._spike_rate = float(sc.spike_rate)
         self._dropout_rate = float(sc.dropout_rate)
