@@ -172,8 +172,11 @@ def test_crs_examples_copies_the_packaged_examples(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     for name in ("feel_wall.pl", "quick_touch.pl", "ram.pl"):
         assert (tmp_path / "ex" / name).read_bytes() == (REPO / "examples" / name).read_bytes()
+    assert crs("examples", str(tmp_path / "ex")).returncode == 0  # the same files: fine
+    (tmp_path / "ex" / "ram.pl").write_text("% mine\n")
     again = crs("examples", str(tmp_path / "ex"))
-    assert again.returncode == 2 and "already there" in again.stderr
+    assert again.returncode == 2 and "ram.pl already there and different" in again.stderr
+    assert (tmp_path / "ex" / "ram.pl").read_text() == "% mine\n"
 
 
 # ------------------------------------------------------------------ item 8

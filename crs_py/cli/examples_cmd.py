@@ -2,8 +2,10 @@
 
 The examples (``feel_wall.pl``, ``quick_touch.pl``, ``ram.pl``...) are
 package data of ``crs_py.examples``, so an installed ``crs`` has them too.
-This copies them to DIR (default ``crs-examples``), never overwriting a
-file that is already there, and prints each path written.
+This copies them to DIR (default ``crs-examples``) and prints each path.
+A file already there with the same content is left as it is; one that
+differs (your edits) is never overwritten: nothing is copied and the
+command exits 2.
 """
 
 from __future__ import annotations
@@ -51,14 +53,16 @@ def run(args: argparse.Namespace) -> int:
     """Copy the examples; exit 0 (2 when DIR cannot be made or a file exists)."""
     out: Path = args.dir
     files = example_files()
-    clashes = [name for name in files if (out / name).exists()]
+    clashes = [name for name, data in files.items()
+               if (out / name).exists() and (out / name).read_bytes() != data]
     if clashes:
-        raise InputError(f"{out}: {', '.join(clashes)} already there (nothing copied; "
-                         "give another DIR)")
+        raise InputError(f"{out}: {', '.join(clashes)} already there and different "
+                         "(nothing copied; give another DIR)")
     try:
         out.mkdir(parents=True, exist_ok=True)
         for name, data in files.items():
-            (out / name).write_bytes(data)
+            if not (out / name).exists():
+                (out / name).write_bytes(data)
             print(out / name)
     except OSError as exc:
         raise InputError(f"{out}: cannot write: {exc.strerror or exc}") from None
