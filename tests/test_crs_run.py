@@ -90,7 +90,7 @@ def test_cli_readable_output_has_tree_timeline_and_result() -> None:
     out = proc.stdout
     assert "reduction tree:" in out and "fit(d1,d2)" in out and "position_to_s(d2)" in out
     assert "approach_to(d1)*keep_to_leave(d2) -> [d1-" in out
-    assert "SUCCESS (inserted)" in out
+    assert "SUCCESS (the shaft is at the bottom of the hole)" in out
 
 
 def test_user_file_task_runs_from_the_cli() -> None:
