@@ -42,6 +42,7 @@ from crs_py.errors import (
 )
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
+from crs_py.outcome import Outcome
 from crs_py.sensor import SensorReading, Tare
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
@@ -218,7 +219,7 @@ class Scheduler:
             reason = "believed_success_not_inserted"
         return RunResult(
             success=success,
-            reason="inserted" if success and inserts else reason,
+            reason=Outcome("inserted" if success and inserts else reason),
             sim_time_s=world.time_s,
             peak_force_n=self.peak_force_n,
             peak_true_force_n=world.peak_contact_force_n,
@@ -342,7 +343,7 @@ class Scheduler:
             cur = live.get(kind)
             if cur is not None and cur.name != name:
                 if kind == "stage":
-                    self.steps.append(Step(cur.name, final, cur.t_start_s, t_s))
+                    self.steps.append(Step(cur.name, Outcome(final), cur.t_start_s, t_s))
                 del live[kind]
             if name and kind not in live:
                 live[kind] = _Live(name, t_s, self._limit_for(kind, name))
@@ -458,7 +459,8 @@ class Scheduler:
     def _close_stage(self, live: dict[str, _Live], why: str | None) -> None:
         cur = live.pop("stage", None)
         if cur is not None:
-            self.steps.append(Step(cur.name, why or "end", cur.t_start_s, self.cell.world.time_s))
+            self.steps.append(
+                Step(cur.name, Outcome(why or "end"), cur.t_start_s, self.cell.world.time_s))
 
     def _record(
         self, reading: SensorReading, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
@@ -526,8 +528,10 @@ def run_task(
     scenario.check_force_ranges(task_force_ranges(session, task))  # before the world is built
     cell = Cell(scenario, gui=gui, kb=kb)
     try:
-        return Scheduler(
+        result = Scheduler(
             session, cell, variant=variant, config=config, trace=trace, observer=observer
         ).run(task)
+        result.scenario = scenario
+        return result
     finally:
         cell.close()

@@ -67,11 +67,11 @@ def test_fit_along_d3_from_plus_y(tmp_path: Path) -> None:
     for seed in (2,):
         out = _run("peg3", "--set", "approach_side=+y", "--set", "pos_error_mm=0.5,2,0",
                    "--seed", str(seed), files=(path,))
-        assert out["success"] and out["reason"] == "inserted", out
+        assert out["success"] and out["reason"]["text"] == "inserted", out
         stages = [s["process"] for s in out["steps"]]
         assert "approach_to(d3)*keep_to_leave(d2)" in stages
 
 
 def test_peg_in_hole_from_minus_x() -> None:
     out = _run("peg_in_hole", "--set", "approach_side=-x", "--seed", "3")
-    assert out["success"] and out["reason"] == "inserted", out
+    assert out["success"] and out["reason"]["text"] == "inserted", out

@@ -123,8 +123,8 @@ def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
     proc = crs("run", "touch(d2)", "--fsa", "legacy", "--json", "--seed", "2", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     report = one_json(proc.stdout)
-    assert report["fsa"] == "legacy" and report["success"] is True and report["reason"] == "success"
-    assert [(s["process"], s["final"]) for s in report["steps"]] == [
+    assert report["fsa"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
+    assert [(s["process"], s["final"]["text"]) for s in report["steps"]] == [
         ("approach_to(d2)", "[d2-[l,s]]"), ("touch_to(d2)", "[d2-[s,s]]")]
     _check_artefacts(out, report, LEGACY_STATES)
     mixed = {s for s in _states_in_trace(out / "trace.jsonl") if "msl" in s and s != "[msl,msl]"}
@@ -198,14 +198,14 @@ def test_cli_json_contract() -> None:
     # stops in the band above the surface before contact, touch_to at contact).
     assert [s["process"] for s in steps[:2]] == ["approach_to(d2)", "touch_to(d2)"]
     assert steps[-1]["process"] == "push_to(d2)"
-    assert [s["final"] for s in steps[:2]] == ["[d2-[l,s]]", "[d2-[s,s]]"]
-    assert steps[-1]["final"] == "[d2-[s,s]]"
+    assert [s["final"]["text"] for s in steps[:2]] == ["[d2-[l,s]]", "[d2-[s,s]]"]
+    assert steps[-1]["final"]["text"] == "[d2-[s,s]]"
     assert all(a["t_end_s"] == b["t_start_s"] for a, b in zip(steps, steps[1:]))
     # The task ends one control tick after its last stage did (the world steps once more).
     dt = 1.0 / report["scenario"]["control_hz"]  # type: ignore[index]
     assert steps[0]["t_start_s"] == 0.0
     assert report["sim_time_s"] - steps[-1]["t_end_s"] == pytest.approx(dt, abs=1e-6)
-    assert report["reason"] == "inserted" and report["fsa"] == "new"
+    assert report["reason"]["text"] == "inserted" and report["fsa"] == "new"
 
 
 def test_cli_readable_output_has_tree_timeline_and_result() -> None:
@@ -214,7 +214,7 @@ def test_cli_readable_output_has_tree_timeline_and_result() -> None:
     out = proc.stdout
     assert "reduction tree:" in out and "fit(d1,d2)" in out and "position_to_s(d2)" in out
     assert "approach_to(d1)*keep_to_leave(d2) -> [d1-" in out
-    assert "SUCCESS (inserted)" in out
+    assert "SUCCESS (the shaft is at the bottom of the hole)" in out
 
 
 def test_user_file_task_runs_from_the_cli() -> None:
@@ -223,7 +223,7 @@ def test_user_file_task_runs_from_the_cli() -> None:
     report = one_json(proc.stdout)
     processes = [s["process"] for s in report["steps"]]  # type: ignore[index]
     assert processes[-1] == "touch_to(d1)", processes
-    assert report["steps"][-1]["final"] == "[d1-[s,s]]"  # type: ignore[index]
+    assert report["steps"][-1]["final"]["text"] == "[d1-[s,s]]"  # type: ignore[index]
 
 
 # ------------------------------------------------------------------- faults
@@ -232,7 +232,7 @@ def test_user_file_task_runs_from_the_cli() -> None:
 def test_sensor_dropout_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
     assert proc.returncode == 1, proc.stderr
-    assert one_json(proc.stdout)["reason"] == "sensor_fault"
+    assert one_json(proc.stdout)["reason"]["text"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
 
 
@@ -257,7 +257,7 @@ def test_task_time_out_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--time-limit", "0.5")
     assert proc.returncode == 1, proc.stderr
     report = one_json(proc.stdout)
-    assert report["reason"] == "timeout(task)"
+    assert report["reason"]["text"] == "timeout(task)"
     assert float(report["sim_time_s"]) <= 0.6  # type: ignore[arg-type]
 
 
@@ -265,7 +265,7 @@ def test_force_limit_stop_holds_below_the_limit() -> None:
     proc = crs("run", "ram", str(EXAMPLES / "ram.pl"), "--json")
     assert proc.returncode == 1, proc.stderr
     report = one_json(proc.stdout)
-    assert report["reason"] == "force_limit"
+    assert report["reason"]["text"] == "force_limit"
     assert float(report["peak_force_n"]) < 40.0  # type: ignore[arg-type]
 
 
@@ -289,9 +289,9 @@ def test_time_limit_declared_in_a_skill_file() -> None:
     proc = crs("run", "quick_touch", str(EXAMPLES / "quick_touch.pl"), "--json")
     assert proc.returncode == 1, proc.stderr
     report = one_json(proc.stdout)
-    assert report["reason"] == "timeout(touch_to(d2))"
+    assert report["reason"]["text"] == "timeout(touch_to(d2))"
     last = report["steps"][-1]  # type: ignore[index]
-    assert last["process"] == "touch_to(d2)" and last["final"] == "timeout"
+    assert last["process"] == "touch_to(d2)" and last["final"]["text"] == "timeout"
     assert last["t_end_s"] - last["t_start_s"] == pytest.approx(0.2, abs=0.01)
 
 

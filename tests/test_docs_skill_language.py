@@ -60,8 +60,8 @@ def test_user_skill_file_example_runs_in_the_simulator(tmp_path: Path) -> None:
     proc = crs("run", "my_task", str(path), "--json", "--seed", "1", timeout=240.0)
     assert proc.returncode == 0, proc.stderr
     out = json.loads(proc.stdout.strip().splitlines()[-1])
-    assert out["success"] and out["reason"] == "inserted"
-    finals = {s["process"]: s["final"] for s in out["steps"]}
+    assert out["success"] and out["reason"]["text"] == "inserted"
+    finals = {s["process"]: s["final"]["text"] for s in out["steps"]}
     assert finals["press_to(d2)"] == "[d2-[m,s]]"  # as the text after the block says
 
 

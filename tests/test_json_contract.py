@@ -50,7 +50,7 @@ Check = Callable[[dict[str, Any]], bool]
 CASES: list[tuple[list[str], int, Check]] = [
     (["run", "touch(d2)", "TALKY", "--trust", "--json"], 0, lambda o: o["success"] is True),
     (["run", "ram", RAM, "--json"], 1,
-     lambda o: o["success"] is False and o["reason"] == "force_limit"),
+     lambda o: o["success"] is False and o["reason"]["text"] == "force_limit"),
     (["run", "peg_in_hole", "--json", "--set", "force_limit_n=10"], 2,
      lambda o: "force_limit_n" in o["error"]["message"] and "(4.0, 10.0)" in o["error"]["message"]),
     (["run", "peg_in_slot", "--json"], 2, lambda o: o["error"]["type"] == "UnknownSkillError"),

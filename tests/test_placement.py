@@ -64,7 +64,7 @@ def test_pitch_25_that_failed_on_two_seeds_of_three_succeeds() -> None:
         proc = crs("run", "peg_in_hole", "--json", "--set", "fixture_rpy_deg=0,25,0", "--seed", str(seed),
                    timeout=240.0)
         out = json.loads(proc.stdout.strip().splitlines()[-1])
-        assert proc.returncode == 0 and out["reason"] == "inserted", out
+        assert proc.returncode == 0 and out["reason"]["text"] == "inserted", out
 
 
 def test_ik_failure_mid_run_ends_as_unreachable_pose(monkeypatch: pytest.MonkeyPatch) -> None:
@@ -87,4 +87,4 @@ def test_ik_failure_mid_run_ends_as_unreachable_pose(monkeypatch: pytest.MonkeyP
             cell.close()
     assert not result.success and result.reason == "unreachable_pose"
     summary = result.summary()
-    assert summary["reason"] == "unreachable_pose" and json.dumps(summary)
+    assert summary["reason"]["text"] == "unreachable_pose" and json.dumps(summary)

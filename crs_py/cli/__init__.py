@@ -25,14 +25,30 @@ from crs_py.errors import CrsError, InputError
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand registered."""
-    from crs_py.cli import bench_cmd, check_cmd, experiment_cmd, fsa_cmd, reduce_cmd, repl_cmd, run_cmd
+    from crs_py import __version__
+    from crs_py.cli import (
+        bench_cmd,
+        check_cmd,
+        completion_cmd,
+        examples_cmd,
+        experiment_cmd,
+        fsa_cmd,
+        list_cmd,
+        reduce_cmd,
+        repl_cmd,
+        run_cmd,
+    )
+    from crs_py.cli._parser import CrsParser
 
-    parser = argparse.ArgumentParser(
+    parser = CrsParser(
         prog="crs",
         description="Robot assembly skills as Prolog rules, run on a simulated arm.",
     )
-    sub = parser.add_subparsers(dest="command", required=True)
-    for module in (fsa_cmd, reduce_cmd, run_cmd, repl_cmd, bench_cmd, check_cmd, experiment_cmd):
+    parser.add_argument("--version", action="version", version=f"crs {__version__}")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
+                                parser_class=CrsParser)
+    for module in (run_cmd, list_cmd, reduce_cmd, fsa_cmd, check_cmd, repl_cmd, bench_cmd,
+                   experiment_cmd, examples_cmd, completion_cmd):
         module.add_parser(sub)
     return parser
 
@@ -48,8 +64,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     status is decided when run as the ``crs`` program (``argv`` None: a
     Ctrl-C while the interpreter shuts down must not print a traceback over
     the result).
+
+    Bare ``crs`` prints the help (exit 0). When the shell asks for
+    completions (argcomplete's ``_ARGCOMPLETE``), this answers and exits.
     """
+    if "_ARGCOMPLETE" in os.environ:
+        import argcomplete
+
+        argcomplete.autocomplete(build_parser())
     args_list = list(sys.argv[1:] if argv is None else argv)
+    if not args_list:
+        build_parser().print_help()
+        return 0
     _mask_sigint(True)
     try:
         with JsonChannel(wants_json(args_list)) as channel:

@@ -54,8 +54,10 @@ def _common(parser: argparse.ArgumentParser) -> None:
     """The NAME, --variant, FILES and --trust arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', position_to_s")
-    parser.add_argument("--variant", choices=VARIANTS, type=canonical_variant, default="new",
-                        help="the paper's automaton (new) or the earlier one (legacy)")
+    parser.add_argument("--variant", "--fsa", dest="variant", choices=VARIANTS, type=canonical_variant,
+                        default="new",
+                        help="the paper's automaton (new) or the earlier one (legacy); "
+                             "--fsa is an alias")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first")
     parser.add_argument("--trust", action="store_true",

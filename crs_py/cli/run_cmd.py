@@ -102,13 +102,15 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
         description="Run an assembly task on the simulated arm. Exit status: "
                     "0 success, 1 the task ran and failed, 2 bad input.")
     make_intermixed(parser)
-    parser.add_argument("task", help="task to run, e.g. peg_in_hole or touch(d2)")
+    parser.add_argument("task", metavar="TASK", help="task to run, e.g. peg_in_hole or touch(d2)")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first (crs controller)")
     parser.add_argument("--controller", choices=sorted(CONTROLLERS), default=DEFAULT_CONTROLLER,
                         help=f"controller that drives the arm (default {DEFAULT_CONTROLLER})")
-    parser.add_argument("--fsa", choices=VARIANTS, type=canonical_variant, default="new",
-                        help="automaton variant of the crs controller (default new)")
+    parser.add_argument("--variant", "--fsa", dest="fsa", choices=VARIANTS, type=canonical_variant,
+                        default="new",
+                        help="automaton variant of the crs controller (default new; "
+                             "--fsa is an alias)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="set a scenario parameter (tuples as a,b,c); repeatable; "
@@ -160,31 +162,44 @@ def run(args: argparse.Namespace) -> int:
     if args.force and not args.out:
         raise InputError("--force needs --out DIR")
     scenario = build_scenario(args)
-    out_dir = _prepare_out(args.out, args.force) if args.out else None
+    out_dir = prepare_out(args.out, args.force) if args.out else None
     controller = CONTROLLERS[args.controller]
 
     observer: _FinalFrameObserver | None = None
     if out_dir is not None:
-        from crs_sim.render import FrameRecorder
-
-        ticks_in_limit = args.time_limit_s * scenario.control_hz
-        every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
-        recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
-        observer = _FinalFrameObserver(recorder, scenario)
+        observer = artefact_observer(scenario, args.time_limit_s)
 
     result = controller(args, scenario, trace=out_dir is not None, observer=observer)
 
-    report = {"task": args.task, "controller": args.controller,
-              "fsa": args.fsa if args.controller == "crs" else None, **result.summary(),
-              "scenario": scenario.to_dict()}
+    report = run_report(args.task, args.controller,
+                        args.fsa if args.controller == "crs" else None, result, scenario)
     if out_dir is not None and observer is not None:
-        _write_artefacts(out_dir, scenario, result, report, observer)
+        write_artefacts(out_dir, scenario, result, report, observer)
     if args.json:
         emit(args, report)
     else:
         print(_readable(report, out_dir))
         sys.stdout.flush()
     return 0 if result.success else 1
+
+
+def run_report(task: str, controller: str, variant: str | None, result: RunResult,
+               scenario: Scenario) -> dict[str, Any]:
+    """The JSON report of a run (``--json``, ``summary.json``): task, controller,
+    variant, the result's summary and the scenario."""
+    return {"task": task, "controller": controller, "variant": variant, **result.summary(),
+            "scenario": scenario.to_dict()}
+
+
+def artefact_observer(scenario: Scenario, time_limit_s: float) -> "_FinalFrameObserver":
+    """The observer that records what :func:`write_artefacts` needs (GIF frames,
+    the final state) during a run of at most ``time_limit_s`` simulated seconds."""
+    from crs_sim.render import FrameRecorder
+
+    ticks_in_limit = time_limit_s * scenario.control_hz
+    every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
+    recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
+    return _FinalFrameObserver(recorder, scenario)
 
 
 class _FinalFrameObserver:
@@ -241,7 +256,7 @@ class _FinalFrameObserver:
             frames.append(final_small)
 
 
-def _prepare_out(path: str, force: bool) -> Path:
+def prepare_out(path: str, force: bool = False) -> Path:
     """Create the output directory (parents too); with ``force``, remove another run's files.
 
     Raises:
@@ -270,8 +285,8 @@ def _prepare_out(path: str, force: bool) -> Path:
     return out
 
 
-def _write_artefacts(out: Path, scenario: Scenario, result: RunResult,
-                     report: dict[str, Any], observer: _FinalFrameObserver) -> None:
+def write_artefacts(out: Path, scenario: Scenario, result: RunResult,
+                    report: dict[str, Any], observer: _FinalFrameObserver) -> None:
     """Write every ``--out`` file, each atomically; ``summary.json`` last, naming them all.
 
     The run id is a digest of the report (the same inputs and result give the
@@ -324,7 +339,7 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
     """The human summary of a run."""
     lines = [
         f"{report['task']} ({report['controller']} controller): "
-        f"{'SUCCESS' if report['success'] else 'FAILED'} ({report['reason']})",
+        f"{'SUCCESS' if report['success'] else 'FAILED'} ({report['reason']['message']})",
         f"  simulated time  {report['sim_time_s']:.3f} s",
         f"  peak force      {report['peak_force_n']:.2f} N measured, "
         f"{_num(report.get('peak_true_force_n'))} N true (limit "
@@ -335,7 +350,10 @@ def _readable(report: dict[str, Any], out_dir: Path | None) -> str:
     if steps:
         lines.append("  steps:")
         for s in steps:
-            final = f" -> {s['final']}" if s.get("final") else ""
+            fin = s.get("final") or {}
+            # states stay compact ([d2-[l,s]]); anything else in words
+            shown = fin.get("text") if fin.get("kind") in ("states", "state") else fin.get("message")
+            final = f" -> {shown}" if shown else ""
             lines.append(f"    {s['t_start_s']:7.3f}-{s['t_end_s']:7.3f} s  {s['process']}{final}")
     if out_dir is not None:
         lines.append(f"  artefacts in {out_dir}/ (trace.jsonl, plot.png, final.png, run.gif,"
