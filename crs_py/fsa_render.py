@@ -8,9 +8,13 @@ be atoms (``"msl"``) or nested lists (``["l", "m"]`` for ``[F,P]``); both
 are drawn as Prolog-style text.
 
 The picture follows the paper's Fig. 3(b), 5 and 6: states are circles
-named by their state, edges are labelled ``input/output``, initial states
-are marked by an arrow from a start point and a blue fill, success states
-are double green circles, fail states red, and a legend explains the marks.
+named by their state (``[Force, Position]`` for a control skill), edges are
+labelled ``input/output``, the start state (``msl``, ``[msl,msl]``) gets an
+arrow from a start point, the initial set a bold blue fill, success states
+are double green circles, fail states red, and a legend explains the marks
+that apply. A skill or task is drawn as its stage graph instead
+(:func:`stage_graph_dot`): one box per stage, with switch, goal, adjust
+and fail edges between them.
 Edges between the same two states are merged into one edge carrying all
 their labels. For a big automaton (over :data:`BIG_STATES` states, e.g. the
 100-state product of fit with 8100 transitions) the labels would swamp the
@@ -213,9 +217,10 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
     else:
         out += [f"  {node(name)}" for name in states]
 
-    if initial:
+    start = _start_state(states)
+    if start is not None:
         out.append("  start [shape=point, width=0.12, fillcolor=black, label=\"\"];")
-        out += [f"  start -> {ids[s]};" for s in states if s in initial]
+        out.append(f"  start -> {ids[start]} [label=\"start\", penwidth=2];")
 
     merged: dict[tuple[str, str], list[str]] = defaultdict(list)
     for tr in transitions:
@@ -251,14 +256,27 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
                 f"label={_q(f'×{count}')}];"
             )
 
+    pairs = any(name.startswith("[") for name in states)
     legend = [
         "<TABLE BORDER=\"0\" CELLBORDER=\"1\" CELLSPACING=\"0\" CELLPADDING=\"4\">",
         "<TR><TD COLSPAN=\"2\"><B>legend</B></TD></TR>",
-        f"<TR><TD BGCOLOR=\"{_INITIAL_FILL}\">bold, arrow from ●</TD><TD>initial</TD></TR>",
-        f"<TR><TD BGCOLOR=\"{_SUCCESS_FILL}\">double circle</TD><TD>success</TD></TR>",
-        f"<TR><TD BGCOLOR=\"{_FAIL_FILL}\">red</TD><TD>fail</TD></TR>",
-        "<TR><TD>edge label</TD><TD>input/output</TD></TR>",
     ]
+    if pairs:
+        legend.append("<TR><TD>[F,P]</TD><TD>state: [Force, Position]"
+                      + (" per direction" if dirs and len(dirs) > 1 else "")
+                      + ",<BR/>each more (m), suit (s) or less (l)</TD></TR>")
+    if start is not None:
+        legend.append(f"<TR><TD>arrow from ●</TD><TD>start state {start}<BR/>(not yet known)</TD></TR>")
+    if initial:
+        legend.append(f"<TR><TD BGCOLOR=\"{_INITIAL_FILL}\">bold</TD>"
+                      "<TD>initial set (entered from the previous stage)</TD></TR>")
+    if success:
+        legend.append(f"<TR><TD BGCOLOR=\"{_SUCCESS_FILL}\">double circle</TD><TD>success</TD></TR>")
+    if fail:
+        legend.append(f"<TR><TD BGCOLOR=\"{_FAIL_FILL}\">red</TD><TD>fail</TD></TR>")
+    if success & fail:
+        legend.append(f"<TR><TD BGCOLOR=\"{_BOTH_FILL}\">yellow</TD><TD>success and fail</TD></TR>")
+    legend.append("<TR><TD>edge label</TD><TD>input/output</TD></TR>")
     if big:
         legend.append(
             "<TR><TD>×k</TD><TD>k merged transitions</TD></TR>"
@@ -274,6 +292,14 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
     out.append(f"  legend [shape=plaintext, style=\"\", label=<{''.join(legend)}>];")
     out.append("}")
     return "\n".join(out) + "\n"
+
+
+def _start_state(states: Sequence[str]) -> str | None:
+    """The start state among ``states``: ``msl``, ``[msl,msl]`` or its product."""
+    for name in states:
+        if name.replace("msl", "").strip("[],") == "":
+            return name
+    return None
 
 
 def _edge_text(labels: Sequence[str]) -> str:
@@ -310,16 +336,41 @@ def _clusters(fsa: Mapping[str, Any], states: Sequence[str]) -> dict[str, list[s
     return dict(groups) if len(groups) > 1 else {}
 
 
-def render(dot_text: str, fmt: str) -> bytes:
+def format_of(path: "str | None", fmt: str | None) -> str:
+    """The output format: ``fmt`` if given, else ``path``'s extension, else ``dot``.
+
+    Raises:
+        ParameterError: the extension is not one of :data:`FORMATS`.
+    """
+    if fmt is not None:
+        return fmt
+    if path is None:
+        return "dot"
+    ext = str(path).rpartition(".")[2].lower() if "." in str(path) else ""
+    if ext == "gv":
+        return "dot"
+    if ext not in FORMATS:
+        raise ParameterError("--output", f"{path}: cannot tell the format from the extension "
+                             f"{'.' + ext if ext else '(none)'}; give --format "
+                             f"{'|'.join(FORMATS)} or name the file .dot, .png or .svg")
+    return ext
+
+
+DOT_TIMEOUT_S = 20.0
+"""How long ``dot`` may lay out a picture before :func:`render` gives up, s."""
+
+
+def render(dot_text: str, fmt: str, timeout_s: float = DOT_TIMEOUT_S) -> bytes:
     """Render dot text with Graphviz.
 
     Args:
         dot_text: Graphviz source.
         fmt: ``"dot"`` (the text itself), ``"png"`` or ``"svg"``.
+        timeout_s: Wall time ``dot`` may take, s.
 
     Raises:
         ParameterError: Unknown format.
-        CrsError: ``dot`` is missing or fails.
+        CrsError: ``dot`` is missing, fails or takes longer than ``timeout_s``.
     """
     if fmt not in FORMATS:
         raise ParameterError("format", f"{fmt!r} is not one of {', '.join(FORMATS)}")
@@ -328,10 +379,206 @@ def render(dot_text: str, fmt: str) -> bytes:
     exe = shutil.which("dot")
     if exe is None:
         raise CrsError("Graphviz 'dot' is not on PATH (Debian: apt-get install graphviz)")
-    proc = subprocess.run(
-        [exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True, timeout=60,
-        check=False,
-    )
+    try:
+        proc = subprocess.run(
+            [exe, f"-T{fmt}"], input=dot_text.encode(), capture_output=True,
+            timeout=timeout_s, check=False,
+        )
+    except subprocess.TimeoutExpired:
+        raise CrsError(f"Graphviz gave up: dot -T{fmt} did not finish in {timeout_s:g} s "
+                       "(the picture is too big; try --collapse yes, the stage graph "
+                       "without --full, or --format dot for the text)") from None
     if proc.returncode != 0:
         raise CrsError(f"dot -T{fmt} failed: {proc.stderr.decode(errors='replace').strip()}")
     return proc.stdout
+
+
+# ------------------------------------------------------------ stage graphs
+
+_SWITCH_COLOR = "#1f5fbf"
+_ADJUST_COLOR = "#c77700"
+_GOAL_COLOR = "#1b7f3b"
+_FAIL_COLOR = "#c0392b"
+
+#: The state every direction of a skill starts in (not yet known).
+START_STATE = "[msl,msl]"
+
+
+def graph_stages(graph: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]]:
+    """Every stage of a stage graph as ``(skill name, stage)``, in run order."""
+    return [(str(skill["name"]), stage)
+            for skill in graph.get("skills", []) for stage in skill.get("stages", [])]
+
+
+def _dir_sets(stage: Mapping[str, Any], key: str) -> str:
+    """``d1 ∈ [l,s] [m,s]`` lines: the set ``key`` of each direction of a stage."""
+    return "\n".join(f"{d['dir']} ∈ {' '.join(d[key])}" for d in stage["directions"] if d[key])
+
+
+def _goal_text(goal: Sequence[Sequence[Mapping[str, Any]]]) -> str:
+    """A skill's goal: alternatives on their own lines, ``or`` between them."""
+    alts = [", ".join(f"{i['dir']} ∈ {' '.join(i['states'])}" for i in alt) for alt in goal]
+    return "\nor ".join(alts)
+
+
+def _unadjusted_fail(direction: Mapping[str, Any]) -> list[str]:
+    """Fail states of a direction that no adjuster takes (first adjuster wins)."""
+    taken: set[str] = set()
+    for adj in direction.get("adjusters", []):
+        taken |= set(adj["initial"])
+    return [s for s in direction["fail"] if s not in taken]
+
+
+def stage_stats(graph: Mapping[str, Any]) -> dict[str, Any]:
+    """The numbers ``crs fsa stats`` prints for a skill or task as a whole.
+
+    Returns:
+        ``name``, ``variant``, ``kind`` (``skill`` or ``task``), ``skills``
+        (names), ``stages`` (count), ``largest_stage_states`` and per stage
+        (``stage_list``) its ``skill``, ``stage`` label, ``states``,
+        ``transitions``, ``directions`` and ``mode`` (per direction).
+    """
+    stages = graph_stages(graph)
+    skills = [str(s["name"]) for s in graph.get("skills", [])]
+    rows = [{"skill": skill, "stage": st["label"], "states": st["states"],
+             "transitions": st["transitions"],
+             "directions": [d["dir"] for d in st["directions"]],
+             "mode": {d["dir"]: d["mode"] for d in st["directions"]}}
+            for skill, st in stages]
+    return {
+        "name": graph.get("name"),
+        "variant": graph.get("variant"),
+        "kind": "skill" if len(skills) == 1 else "task",
+        "skills": skills,
+        "stages": len(rows),
+        "largest_stage_states": max((r["states"] for r in rows), default=0),
+        "start_state": START_STATE,
+        "state_format": "[Force,Position] per direction",
+        "stage_list": rows,
+    }
+
+
+def stage_stats_text(graph: Mapping[str, Any]) -> str:
+    """A readable summary of :func:`stage_stats`: one line per stage."""
+    s = stage_stats(graph)
+    of = f" of {len(s['skills'])} skills" if s["kind"] == "task" else ""
+    lines = [f"{s['name']} ({s['variant']}): {s['kind']}{of}, {s['stages']} stages; "
+             f"every skill starts at {START_STATE} ([Force,Position])"]
+    width = max(len(r["stage"]) for r in s["stage_list"]) if s["stage_list"] else 0
+    skill = None
+    for r in s["stage_list"]:
+        if r["skill"] != skill:
+            skill = r["skill"]
+            lines.append(f"  {skill}")
+        mode = ", ".join(f"{d} {m}" for d, m in r["mode"].items())
+        lines.append(f"    {r['stage']:<{width}}  {r['states']:>4} states "
+                     f"{r['transitions']:>5} transitions  ({mode})")
+    return "\n".join(lines) + "\n"
+
+
+def stage_graph_dot(graph: Mapping[str, Any]) -> str:
+    """The stage graph of a skill or task as Graphviz dot text.
+
+    Each skill is a box holding its stages (a control skill, or a product
+    across directions), each labelled with its automaton's size and mode.
+    Edges: *switch* to the next stage (labelled with that stage's initial
+    set, the landmarks where the mode switches), *goal* to the skill's
+    success, *adjust* to an adjustment control skill run in one direction
+    alone and back, *fail* to the skill's failure (labelled with the fail
+    states no adjustment takes). The legend explains the marks and that
+    states are ``[Force, Position]``.
+
+    Args:
+        graph: The decoded JSON of ``crs_stage_graph_json/3``.
+    """
+    skills = list(graph.get("skills", []))
+    title = (f"{graph.get('name', '?')} ({graph.get('variant', '?')}): "
+             f"{len(skills)} skill{'s' if len(skills) != 1 else ''}, "
+             f"{len(graph_stages(graph))} stages")
+    out = [
+        "digraph stages {",
+        f"  graph [rankdir=LR, fontname=Helvetica, label={_q(title)}, labelloc=t, "
+        "nodesep=0.35, ranksep=0.6, newrank=true];",
+        "  node [fontname=Helvetica, fontsize=11];",
+        "  edge [fontname=Helvetica, fontsize=9];",
+        f"  start [shape=circle, width=0.9, fixedsize=true, style=filled, fillcolor={_q(_INITIAL_FILL)}, "
+        f"label={_q('start' + chr(10) + START_STATE)}];",
+    ]
+    prev_done: str | None = None
+    for i, skill in enumerate(skills):
+        stages = list(skill["stages"])
+        sid = f"s{i}"
+        out.append(f"  subgraph cluster_{sid} {{")
+        out.append(f"    label={_q('skill ' + str(skill['name']))}; style=rounded; color=gray40;")
+        for k, st in enumerate(stages):
+            mode = ", ".join(f"{d['dir']} {d['mode']}" for d in st["directions"])
+            size = f"{st['states']} states, {st['transitions']} transitions"
+            text = f"{st['label']}\n{mode}\n{size}"
+            out.append(f"    {sid}_{k} [shape=box, style=\"rounded,filled\", "
+                       f"fillcolor=white, label={_q(text)}];")
+            for d in st["directions"]:
+                for j, adj in enumerate(d.get("adjusters", [])):
+                    out.append(f"    {sid}_{k}_a{d['dir']}{j} [shape=box, style=\"rounded,dashed\", "
+                               f"color={_q(_ADJUST_COLOR)}, label={_q('adjust: ' + adj['control_skill'])}];")
+        done_text = f"{skill['name']} succeeds\n{_goal_text(skill['goal'])}"
+        out.append(f"    {sid}_ok [shape=box, style=\"rounded,filled,bold\", "
+                   f"fillcolor={_q(_SUCCESS_FILL)}, label={_q(done_text)}];")
+        out.append(f"    {sid}_fail [shape=octagon, style=filled, fillcolor={_q(_FAIL_FILL)}, "
+                   f"label={_q(str(skill['name']) + ' fails')}];")
+        out.append("  }")
+        entry = "start" if prev_done is None else prev_done
+        first = f"{sid}_0"
+        text = f"{START_STATE} in every direction" if prev_done is None else f"next skill\nfrom {START_STATE}"
+        out.append(f"  {entry} -> {first} [label={_q(text)}];")
+        for k, st in enumerate(stages):
+            node = f"{sid}_{k}"
+            if k + 1 < len(stages):
+                label_text = "switch\n" + _dir_sets(stages[k + 1], "initial")
+                out.append(f"  {node} -> {sid}_{k + 1} [color={_q(_SWITCH_COLOR)}, "
+                           f"fontcolor={_q(_SWITCH_COLOR)}, penwidth=2, label={_q(label_text)}];")
+            out.append(f"  {node} -> {sid}_ok [color={_q(_GOAL_COLOR)}, "
+                       f"fontcolor={_q(_GOAL_COLOR)}, label=\"goal\"];")
+            fails = [f"{d['dir']} ∈ {' '.join(_unadjusted_fail(d))}"
+                     for d in st["directions"] if _unadjusted_fail(d)]
+            if fails:
+                out.append(f"  {node} -> {sid}_fail [color={_q(_FAIL_COLOR)}, "
+                           f"fontcolor={_q(_FAIL_COLOR)}, style=dashed, "
+                           f"label={_q('fail' + chr(10) + chr(10).join(fails))}];")
+            for d in st["directions"]:
+                for j, adj in enumerate(d.get("adjusters", [])):
+                    a = f"{node}_a{d['dir']}{j}"
+                    out.append(f"  {node} -> {a} [color={_q(_ADJUST_COLOR)}, "
+                               f"fontcolor={_q(_ADJUST_COLOR)}, style=dashed, label="
+                               f"{_q('adjust' + chr(10) + d['dir'] + ' ∈ ' + ' '.join(adj['initial']))}];")
+                    out.append(f"  {a} -> {node} [color={_q(_ADJUST_COLOR)}, "
+                               f"fontcolor={_q(_ADJUST_COLOR)}, style=dashed, constraint=false, label="
+                               f"{_q('resume' + chr(10) + d['dir'] + ' ∈ ' + ' '.join(adj['success']))}];")
+        prev_done = f"{sid}_ok"
+    if prev_done is not None:
+        out.append(f"  done [shape=doublecircle, style=filled, fillcolor={_q(_SUCCESS_FILL)}, "
+                   f"label={_q(str(graph.get('name', '')) + chr(10) + 'done')}];")
+        out.append(f"  {prev_done} -> done;")
+    legend = [
+        "<TABLE BORDER=\"0\" CELLBORDER=\"1\" CELLSPACING=\"0\" CELLPADDING=\"4\">",
+        "<TR><TD COLSPAN=\"2\"><B>legend</B></TD></TR>",
+        "<TR><TD>[F,P]</TD><TD>state of one direction: [Force, Position],<BR/>"
+        "each more (m), suit (s) or less (l)</TD></TR>",
+        f"<TR><TD BGCOLOR=\"{_INITIAL_FILL}\">start {START_STATE}</TD>"
+        "<TD>every skill starts with each direction not yet known</TD></TR>",
+        "<TR><TD>box</TD><TD>stage: a control skill or a product across directions,<BR/>"
+        "with its automaton's size and mode</TD></TR>",
+        f"<TR><TD><FONT COLOR=\"{_SWITCH_COLOR}\">switch</FONT></TD>"
+        "<TD>Final in the next stage's initial set: mode switch</TD></TR>",
+        f"<TR><TD><FONT COLOR=\"{_GOAL_COLOR}\">goal</FONT></TD>"
+        "<TD>Final in the skill's goal: the skill succeeds</TD></TR>",
+    ]
+    if any(d.get("adjusters") for _, st in graph_stages(graph) for d in st["directions"]):
+        legend.append(f"<TR><TD><FONT COLOR=\"{_ADJUST_COLOR}\">adjust / resume</FONT></TD>"
+                      "<TD>a failed direction runs that control skill alone,<BR/>"
+                      "then the stage resumes</TD></TR>")
+    legend.append(f"<TR><TD><FONT COLOR=\"{_FAIL_COLOR}\">fail</FONT></TD>"
+                  "<TD>Final in a fail set no adjustment takes</TD></TR>")
+    legend.append("</TABLE>")
+    out.append(f"  legend [shape=plaintext, label=<{''.join(legend)}>];")
+    out.append("}")
+    return "\n".join(out) + "\n"

@@ -280,6 +280,27 @@ class Session:
         check_variant(variant)
         return self._json_call("crs_fsa_json", [name, variant], "name", name)
 
+    def stage_graph(self, name: str, variant: str = "new") -> dict[str, Any]:
+        """The stage graph of a skill or task: its skills, stages and their sets.
+
+        Args:
+            name: The skill or task as text, e.g. ``"peg_in_hole"``, ``"fit(d1,d2)"``.
+            variant: ``"new"`` (the paper's automaton) or ``"legacy"``.
+
+        Returns:
+            The decoded JSON object of ``crs_stage_graph_json/3``: ``name``,
+            ``variant`` and ``skills``, each ``{name, goal, stages}``, each
+            stage ``{label, states, transitions, directions}`` (states and
+            transitions count its product automaton), each direction
+            ``{dir, control_skill, mode, initial, success, fail, adjusters}``.
+
+        Raises:
+            UnknownSkillError: No such name in the skill base.
+            ParameterError: A malformed name, a primitive or an unknown variant.
+        """
+        check_variant(variant)
+        return self._json_call("crs_stage_graph_json", [name, variant], "name", name)
+
     def reduce(self, task: str) -> dict[str, Any]:
         """The reduction tree of a task against the skill base.
 

@@ -2,6 +2,7 @@
           [ op(1200, xfx, :=>),
             op(550, xfy, >>),
             crs_fsa_json/3,
+            crs_stage_graph_json/3,
             crs_reduce_json/2,
             crs_dry_run_json/4,
             crs_kb_json/1,
@@ -243,6 +244,102 @@ process_json(Process, Variant, Dict) :-
              initial: InitT, success: SuccT, fail: FailT, mode: Mode,
              directions: Ds, stages: StageNames, skills: SkillNames,
              state_format: Format}.
+
+%!  crs_stage_graph_json(+NameText, +Variant, -Json) is det.
+%
+%   JSON text of the stage graph of the skill or task NameText in
+%   Variant: `{name, variant, skills}`, each skill `{name, goal, stages}`
+%   with `goal` a list of alternatives (each a list of `{dir, states}`)
+%   and each stage `{label, states, transitions, directions}`: the size
+%   of the stage's reachable product automaton and per direction
+%   `{dir, control_skill, mode, initial, success, fail, adjusters}`, the
+%   states as `[F,P]` text; `adjusters` are the adjustment control skills
+%   `{control_skill, initial, success}` of that direction whose initial
+%   set meets the direction's fail set (only in stages of two or more
+%   directions, where the executor adjusts).
+
+crs_stage_graph_json(NameText, Variant, Json) :-
+    check_variant(Variant),
+    text_term(NameText, Term0),
+    must_be(callable, Term0),
+    default_dirs(Term0, Process),
+    process_plan(Process, task(_, Skills)),
+    maplist(skill_graph_json(Variant), Skills, SkillDicts),
+    term_text(Process, Name),
+    json_text(_{name: Name, variant: Variant, skills: SkillDicts}, Json).
+
+%!  skill_graph_json(+Variant, +Skill, -Dict) is det.
+%
+%   The crs_stage_graph_json/3 dict of `skill(Name, Stages, Goal)`.
+
+skill_graph_json(Variant, skill(Name, Stages, Goal), Dict) :-
+    term_text(Name, NameT),
+    maplist(goal_alt_json, Goal, GoalT),
+    maplist(stage_graph_json(Variant), Stages, StageDicts),
+    Dict = _{name: NameT, goal: GoalT, stages: StageDicts}.
+
+%!  goal_alt_json(+Alternative, -Items) is det.
+%
+%   Items `{dir, states}` of a goal alternative, a list of `Dir-States`.
+
+goal_alt_json(Alt, Items) :-
+    maplist(goal_item_json, Alt, Items).
+
+%!  goal_item_json(+Item, -Dict) is det.
+%
+%   Dict `{dir, states}` of the goal item `Dir-States`.
+
+goal_item_json(D-States, _{dir: D, states: Ts}) :-
+    maplist(state_text, States, Ts).
+
+%!  stage_graph_json(+Variant, +Stage, -Dict) is det.
+%
+%   The crs_stage_graph_json/3 dict of `stage(Label, Dirs)`.
+
+stage_graph_json(Variant, stage(Label, Dirs), Dict) :-
+    term_text(Label, LabelT),
+    pairs_values(Dirs, Entries),
+    maplist(entry_prims, Entries, Prims),
+    product_automaton(Variant, Prims, States, Ts),
+    length(States, N),
+    length(Ts, NT),
+    length(Dirs, ND),
+    maplist(dir_graph_json(ND), Dirs, DirDicts),
+    Dict = _{label: LabelT, states: N, transitions: NT, directions: DirDicts}.
+
+%!  dir_graph_json(+NDirs, +Entry, -Dict) is det.
+%
+%   The per-direction dict of the control-skill entry `Dir-cs(...)` of a
+%   stage of NDirs directions.
+
+dir_graph_json(ND, D-cs(CS, _, Mode, I, S, F), Dict) :-
+    term_text(CS, CST),
+    maplist(state_text, I, IT),
+    maplist(state_text, S, ST),
+    maplist(state_text, F, FT),
+    (   ND > 1
+    ->  findall(A, adjuster_json(D, F, A), As)
+    ;   As = []
+    ),
+    Dict = _{dir: D, control_skill: CST, mode: Mode, initial: IT, success: ST,
+             fail: FT, adjusters: As}.
+
+%!  adjuster_json(+Dir, +Fail, -Dict) is nondet.
+%
+%   Dict `{control_skill, initial, success}` of an adjustment control
+%   skill in Dir whose initial set meets Fail; `initial` is that
+%   intersection (the states at which the executor adjusts with it).
+
+adjuster_json(D, Fail, _{control_skill: AT, initial: IT, success: ST}) :-
+    adjustment_skills(Names),
+    member(Name/1, Names),
+    ACS =.. [Name, D],
+    control_skill_def(ACS, _, I, S, _, _),
+    intersection(I, Fail, Meet),
+    Meet \== [],
+    term_text(ACS, AT),
+    maplist(state_text, Meet, IT),
+    maplist(state_text, S, ST).
 
 %!  stage_label_text(+Stage, -Text) is det.
 %

@@ -39,7 +39,10 @@ def test_approach_to_has_10_states_new_and_16_legacy() -> None:
 
 
 def test_fit_product_has_100_states() -> None:
-    assert stats("fit(d1,d2)")["states"] == 100
+    assert stats("fit(d1,d2)", "--full")["states"] == 100
+    whole = stats("fit(d1,d2)")  # the skill as a whole: its two 100-state stages
+    assert whole["kind"] == "skill" and whole["stages"] == 2
+    assert [r["states"] for r in whole["stage_list"]] == [100, 100]
 
 
 def test_primitive_and_text_output() -> None:
@@ -104,7 +107,7 @@ def test_show_png_and_svg_files(tmp_path: Path) -> None:
     assert proc.returncode == 0, proc.stderr
     assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     svg = tmp_path / "fit.svg"
-    proc = crs("fsa", "show", "fit(d1,d2)", "--format", "svg", "-o", str(svg))
+    proc = crs("fsa", "show", "fit(d1,d2)", "--full", "--format", "svg", "-o", str(svg))
     assert proc.returncode == 0, proc.stderr
     text = svg.read_text()
     assert "<svg" in text
