@@ -36,6 +36,29 @@ test(fsa_fit_product) :-
     assertion(NI =:= 6),
     assertion(memberchk("[[l,m],[s,s]]", D.initial)).
 
+test(stage_graph_peg_in_hole) :-
+    crs_stage_graph_json(peg_in_hole, new, J),
+    json(J, D),
+    maplist(get_dict(name), D.skills, Names),
+    assertion(Names == ["touch(d2)", "fit(d1,d2)", "insert(d2)"]),
+    D.skills = [Touch, Fit, _],
+    maplist(get_dict(label), Touch.stages, TouchStages),
+    assertion(TouchStages == ["approach_to(d2)", "touch_to(d2)"]),
+    Touch.stages = [_, TouchTo],
+    TouchTo.directions = [TD],
+    assertion(TD.initial == ["[l,s]", "[m,s]"]),
+    assertion(TD.adjusters == []),
+    Fit.stages = [FitStage|_],
+    assertion(FitStage.states =:= 100),
+    FitStage.directions = [_, D2],
+    assertion(D2.dir == "d2"),
+    D2.adjusters = [Adj],
+    assertion(Adj.control_skill == "approach_to(d2)"),
+    assertion(Adj.initial == ["[l,m]"]).
+
+test(stage_graph_unknown, [error(existence_error(skill, frobnicate))]) :-
+    crs_stage_graph_json(frobnicate, new, _).
+
 test(fsa_primitive_table) :-
     crs_fsa_json(position_to_s, new, J),
     json(J, D),

@@ -196,3 +196,62 @@ def test_render_formats() -> None:
     assert fsa_render.render(dot, "svg").lstrip().startswith(b"<?xml")
     with pytest.raises(Exception, match="format"):
         fsa_render.render(dot, "gif")
+
+
+# ------------------------------------------- issue 13: whole-skill diagrams
+
+
+def test_stats_of_a_task_reports_the_whole_task() -> None:
+    s = stats("peg_in_hole")
+    assert s["kind"] == "task" and s["name"] == "peg_in_hole"
+    assert s["skills"] == ["touch(d2)", "fit(d1,d2)", "insert(d2)"]
+    assert s["stages"] == 5 and s["largest_stage_states"] == 100
+    assert [r["stage"] for r in s["stage_list"]][:2] == ["approach_to(d2)", "touch_to(d2)"]
+    text = crs("fsa", "stats", "peg_in_hole").stdout
+    assert text.startswith("peg_in_hole (new): task of 3 skills, 5 stages")
+    assert "[msl,msl]" in text and "push_to(d2)" in text
+
+
+def test_show_task_draws_the_stage_graph() -> None:
+    proc = crs("fsa", "show", "peg_in_hole")
+    assert proc.returncode == 0, proc.stderr
+    dot = proc.stdout
+    assert dot.count("subgraph cluster_") == 3  # one box per skill
+    assert "100 states, 8100 transitions" in dot  # a stage with its product size
+    # the switch of touch(d2) is labelled with touch_to's initial set (the landmarks)
+    assert re.search(r'-> s0_1 \[[^]]*label="switch\\nd2 ∈ \[l,s\] \[m,s\]"', dot)
+    assert "adjust: approach_to(d2)" in dot and "resume" in dot  # fit's adjustment
+    assert "fail\\nd2 ∈ [l,l]" in dot  # touch_to fails (touched short) at [l,l]
+    assert "start\\n[msl,msl]" in dot and "[Force, Position]" in dot
+    check = subprocess.run(["dot", "-Tsvg"], input=dot, capture_output=True, text=True,
+                           timeout=60)
+    assert check.returncode == 0, check.stderr
+
+
+def test_format_follows_output_extension(tmp_path: Path) -> None:
+    png = tmp_path / "peg.png"
+    proc = crs("fsa", "show", "peg_in_hole", "-o", str(png))
+    assert proc.returncode == 0, proc.stderr
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    bad = crs("fsa", "show", "approach_to", "-o", str(tmp_path / "a.jpeg"))
+    assert bad.returncode == 2 and "--format" in bad.stderr and "Traceback" not in bad.stderr
+
+
+def test_full_product_times_out_cleanly(tmp_path: Path) -> None:
+    proc = crs("fsa", "show", "fit(d1,d2)", "--full", "--collapse", "no",
+               "--timeout", "0.3", "-o", str(tmp_path / "fit.png"))
+    assert proc.returncode == 1
+    assert "Graphviz gave up" in proc.stderr and "Traceback" not in proc.stderr
+    assert not (tmp_path / "fit.png").exists()
+
+
+def test_legends_mark_start_and_list_only_applying_sets() -> None:
+    prim = crs("fsa", "show", "position_to_s").stdout
+    legend = prim[prim.index("legend ["):]
+    assert "start state msl" in legend
+    assert "success" not in legend and "fail" not in legend and "initial" not in legend
+    cs = crs("fsa", "show", "approach_to").stdout
+    assert re.search(r'start -> q\d+ \[label="start"', cs)
+    start_id = re.search(r'start -> (q\d+)', cs)
+    assert start_id and f'{start_id.group(1)} [label="[msl,msl]"' in cs
+    assert "[Force, Position]" in cs and "initial set" in cs
