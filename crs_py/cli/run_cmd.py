@@ -66,7 +66,10 @@ def _crs(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
     config = SchedulerConfig(task_time_limit_s=args.time_limit_s)
     with Session(args.files) as session:
         tree = session.reduce(args.task)  # bad task: exit 2 before anything moves
-        if not args.json:
+        view = getattr(args, "live_view", None)
+        if view is not None:
+            view.set_tree(tree)
+        if not args.json and not (view is not None and view.live):
             print("reduction tree:")
             print(format_tree(tree, base=os.getcwd()))
             sys.stdout.flush()
@@ -117,6 +120,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--out", metavar="DIR",
                         help="write trace.jsonl, plot.png, final.png, run.gif there")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress (default: a live status on a terminal, "
+                             "else one line per stage on stderr)")
     parser.set_defaults(func=run)
 
 
@@ -159,7 +165,15 @@ def run(args: argparse.Namespace) -> int:
         recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
         observer = _FinalFrameObserver(recorder, scenario)
 
-    result = controller(args, scenario, trace=out_dir is not None, observer=observer)
+    from crs_py.live import combine, view_for
+
+    args.live_view = None if args.quiet else view_for(args, scenario)
+    try:
+        result = controller(args, scenario, trace=out_dir is not None,
+                            observer=combine([observer, args.live_view]))
+    finally:
+        if args.live_view is not None:
+            args.live_view.close()
 
     report = {"task": args.task, "controller": args.controller,
               "fsa": args.fsa if args.controller == "crs" else None, **result.summary(),
