@@ -33,8 +33,8 @@ if TYPE_CHECKING:
     from crs_py.trace import TickRecord
     from crs_sim.world import World
 
-REFRESH_HZ = 10.0
-"""Most screen redraws per second of wall time."""
+REFRESH_HZ = 5.0
+"""Most screen redraws per second of wall time (a redraw costs a few ms)."""
 
 
 @dataclass
