@@ -119,6 +119,8 @@ class Repl:
         previous = signal.signal(signal.SIGINT, self._on_sigint)
         try:
             self._session.toplevel(line_editing)
+            # Ctrl-D returns here without halting: keep the query history as swipl does
+            self._session.call("crs_repl", "save_history")
         finally:
             signal.signal(signal.SIGINT, previous)
             sys.stdout.flush()

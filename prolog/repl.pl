@@ -5,7 +5,10 @@
             set_scenario/2,
             scenario/2,
             world_state/1,
-            crs_help/0
+            crs_help/0,
+            skill_listing/1,
+            print_reduction/1,
+            save_history/0
           ]).
 
 /** <module> The predicates of the crs REPL
@@ -44,7 +47,9 @@ The backend (all flat lists, atoms, numbers, text):
 :- use_module(library(error)).
 :- use_module(library(lists)).
 :- use_module(library(apply)).
+:- use_module(library(listing)).
 :- use_module(crs).
+:- use_module(skill_lang).
 
 :- multifile prolog:error_message//1.
 
@@ -108,8 +113,58 @@ run(Task, Result, Options) :-
     must_be(list, Options),
     run_options(Options, Variant, Seed, Overrides, World, Limit),
     task_text(Task, Text),
-    crs_repl_backend:run(Text, Variant, Seed, Overrides, World, Limit, Out),
+    catch(crs_repl_backend:run(Text, Variant, Seed, Overrides, World, Limit, Out),
+          error(python_exception(_, 'KeyboardInterrupt', _), _),
+          stopped_by_user),
     run_result(Out, Result).
+
+%!  stopped_by_user is det.
+%
+%   Ctrl-C stopped a run (the backend raised KeyboardInterrupt): say so in
+%   plain words and abort the query, as Ctrl-C then `a` does in swipl.
+
+stopped_by_user :-
+    format(user_error, "% run stopped by Ctrl-C (the arm holds where it was; \c
+                        reset_world. for a fresh world)~n", []),
+    abort.
+
+%!  unknown_skill(+Skill, +Context) is det.
+%
+%   Throw `existence_error(skill, Skill)` with the known names of the
+%   skill base that are close to Skill's name ("did you mean").
+
+unknown_skill(Skill, Context) :-
+    (   callable(Skill)
+    ->  functor(Skill, Name, _)
+    ;   Name = Skill
+    ),
+    known_names(Known),
+    include(close_name(Name), Known, Close),
+    (   Close == []
+    ->  atomic_list_concat(Known, ', ', All),
+        format(string(Msg), "known: ~w", [All])
+    ;   atomic_list_concat(Close, ' or ', Some),
+        format(string(Msg), "did you mean ~w?", [Some])
+    ),
+    throw(error(existence_error(skill, Skill), context(Context, Msg))).
+
+%!  close_name(+Name, +Known) is semidet.
+%
+%   Known is a likely spelling of Name (dwim_match/2: one letter wrong,
+%   missing, extra or swapped, or a different separator).
+
+close_name(Name, Known) :-
+    Name \== Known,
+    dwim_match(Name, Known).
+
+%!  known_names(-Names) is det.
+%
+%   The names of every task, skill and control skill of the skill base,
+%   sorted.
+
+known_names(Names) :-
+    findall(N, ( skill_rule(H, _, _, _), functor(H, N, _) ), Names0),
+    sort(Names0, Names).
 
 %!  task_text(+Task, -Text) is det.
 %
@@ -118,8 +173,10 @@ run(Task, Result, Options) :-
 
 task_text(Task, Text) :-
     term_string(Task, Text0),
-    crs_parse_process(Text0, Process),
-    reduce(Process, _),
+    catch(( crs_parse_process(Text0, Process),
+            reduce(Process, _) ),
+          error(existence_error(skill, S), _),
+          unknown_skill(S, run/3)),
     with_output_to(string(Text),
                    write_term(Process, [quoted(true), module(crs)])).
 
@@ -333,9 +390,296 @@ help_line('  run(+Task, -Result)              run Task in a fresh world').
 help_line('  run(+Task, -Result, +Options)    fsa(new|legacy), seed(N), set(Key,Value),').
 help_line('                                   world(fresh|continue), time_limit(S)').
 help_line('  reduce(+Task, -Tree)             the reduction tree of Task').
+help_line('  print_reduction(+TaskOrTree)     print it as an indented tree').
+help_line('  skill_listing(+Name)             the rules and declarations of a skill, with file:line').
+help_line('  help(+Name)                      the documentation of a predicate (any arity)').
 help_line('  reset_world                      a fresh world, same scenario').
 help_line('  scenario(?Key, ?Value)           the scenario parameters').
 help_line('  set_scenario(+Key, +Value)       change one for the runs that follow').
 help_line('  world_state(-State)              the live world (ground truth)').
 help_line('  [my_skills].  or  consult(File)  load skills written in a file').
 help_line('  Ctrl-D or halt.                  leave').
+
+                 /*******************************
+                 *     LISTING AND THE TREE     *
+                 *******************************/
+
+%!  skill_listing(+Spec) is det.
+%
+%   Print every declaration of the skill language for Spec (a name, a
+%   `Name/Arity` or a process term such as `touch(d2)`): its reduction
+%   rules, control-skill, goal, target and time-limit declarations and
+%   adjustment marks, each after a `% File:Line` comment, or that it is a
+%   built-in primitive.
+%
+%   @error existence_error(skill, Spec) (with "did you mean") if nothing
+%   is declared for Spec
+
+skill_listing(Spec) :-
+    must_be(nonvar, Spec),
+    spec_head(Spec, Head),
+    findall(decl(File, Line, Term), skill_decl(Head, File, Line, Term), Decls0),
+    sort(Decls0, Decls),
+    (   Head = any(Name)
+    ->  true
+    ;   functor(Head, Name, _)
+    ),
+    (   crs:primitive(Name, Quantity, Target)
+    ->  format("% ~w: a built-in primitive (~w to ~w)~n", [Name, Quantity, Target])
+    ;   Decls == []
+    ->  unknown_skill(Spec, skill_listing/1)
+    ;   true
+    ),
+    forall(member(decl(File, Line, Term), Decls),
+           print_decl(File, Line, Term)).
+
+%!  spec_head(+Spec, -Head) is det.
+%
+%   The most general head matching Spec: `Name` (any arity: a variable
+%   head with that name is checked per declaration), `Name/Arity` or a
+%   process term (itself).
+
+spec_head(Name/Arity, Head) :-
+    !,
+    must_be(atom, Name),
+    must_be(nonneg, Arity),
+    functor(Head, Name, Arity).
+spec_head(Spec, any(Spec)) :-
+    atom(Spec),
+    !.
+spec_head(Spec, Spec) :-
+    must_be(callable, Spec).
+
+%!  skill_decl(+Head, -File, -Line, -Term) is nondet.
+%
+%   Term is a stored declaration of the skill language whose head
+%   matches Head (`any(Name)`: any head named Name), from File at Line.
+
+skill_decl(Head, File, Line, (H :=> B)) :-
+    skill_lang:rule_decl(H, B, File, Line),
+    head_matches(Head, H).
+skill_decl(Head, File, Line, control_skill(H, M, I, S, F)) :-
+    skill_lang:cs_decl(H, M, I, S, F, File, Line),
+    head_matches(Head, H).
+skill_decl(Head, File, Line, skill_goal(H, G)) :-
+    skill_lang:goal_decl(H, G, File, Line),
+    head_matches(Head, H).
+skill_decl(Head, File, Line, skill_target(H, D, L, F)) :-
+    skill_lang:target_decl(H, D, L, F, File, Line),
+    head_matches(Head, H).
+skill_decl(Head, File, Line, time_limit(H, T)) :-
+    skill_lang:limit_decl(H, T, File, Line),
+    head_matches(Head, H).
+skill_decl(Head, File, Line, adjustment_skill(H)) :-
+    skill_lang:adjust_decl(H, File, Line),
+    head_matches(Head, H).
+
+%!  head_matches(+Spec, +Head) is semidet.
+%
+%   Head of a declaration matches the spec of spec_head/2.
+
+head_matches(any(Name), H) :-
+    !,
+    callable(H),
+    functor(H, Name, _).
+head_matches(Spec, H) :-
+    \+ Spec \= H.
+
+%!  print_decl(+File, +Line, +Term) is det.
+%
+%   Print one declaration after its `% File:Line` comment, variables
+%   named A, B...
+
+print_decl(File, Line, Term) :-
+    short_file(File, Short),
+    copy_term(Term, Copy),
+    numbervars(Copy, 0, _),
+    Options = [quoted(true), numbervars(true), module(crs), spacing(next_argument)],
+    format("% ~w:~w~n", [Short, Line]),
+    (   Copy = (Head :=> Body)
+    ->  format("~W :=>~n    ~W.~n", [Head, Options, Body, Options])
+    ;   format("~W.~n", [Copy, Options])
+    ).
+
+%!  short_file(+File, -Short) is det.
+%
+%   File relative to the working directory when it is below it.
+
+short_file(File, Short) :-
+    working_directory(Dir, Dir),
+    (   atom_concat(Dir, Rel, File)
+    ->  Short = Rel
+    ;   Short = File
+    ).
+
+%!  print_reduction(+TaskOrTree) is det.
+%
+%   Print the reduction tree of a task (or a tree from reduce/2) one node
+%   a line, indented by depth, each with its kind and the `File:Line` of
+%   the rule used, as `crs reduce` prints it.
+%
+%   @error existence_error(skill, S) (with "did you mean") for an unknown
+%   skill
+
+print_reduction(Spec) :-
+    must_be(nonvar, Spec),
+    (   Spec = node(_, _, _, _)
+    ->  Tree = Spec
+    ;   catch(reduce(Spec, Tree), error(existence_error(skill, S), _),
+              unknown_skill(S, print_reduction/1))
+    ),
+    print_node(Tree, "", "").
+
+%!  print_node(+Tree, +Lead, +Pad) is det.
+%
+%   Print Tree's root after Lead, and its children below it, each line
+%   of a child after Pad and its branch mark.
+
+print_node(node(P, Kind, Where, Children), Lead, Pad) :-
+    (   Where = File:Line
+    ->  short_file(File, Short),
+        format(string(At), "  ~w:~w", [Short, Line])
+    ;   At = ""
+    ),
+    format("~s~W  [~w]~s~n", [Lead, P, [quoted(true), module(crs), spacing(next_argument)],
+                               Kind, At]),
+    print_children(Children, Pad).
+
+%!  print_children(+Children, +Pad) is det.
+%
+%   Print each child tree with a branch mark (the last with an elbow).
+
+print_children([], _).
+print_children([C], Pad) :-
+    !,
+    string_concat(Pad, "└─ ", Lead),
+    string_concat(Pad, "   ", Pad1),
+    print_node(C, Lead, Pad1).
+print_children([C|Cs], Pad) :-
+    string_concat(Pad, "├─ ", Lead),
+    string_concat(Pad, "│  ", Pad1),
+    print_node(C, Lead, Pad1),
+    print_children(Cs, Pad).
+
+                 /*******************************
+                 *           TOPLEVEL           *
+                 *******************************/
+
+%!  save_history is det.
+%
+%   Write the toplevel's query history to its per-directory file, as
+%   swipl does when it halts: leaving with Ctrl-D returns to Python
+%   without halting, so the at_halt/1 hook of library(prolog_history)
+%   would not run. Does nothing without line editing.
+
+save_history :-
+    (   current_prolog_flag(save_history, true),
+        current_predicate(prolog_history:dir_history_file/2),
+        stream_property(In, file_no(0)),
+        catch(prolog_history:dir_history_file('.', File), _, fail),
+        catch(prolog:history(In, save(File)), _, fail)
+    ->  true
+    ;   true
+    ).
+
+:- multifile user:expand_query/4.
+:- dynamic user:expand_query/4.
+
+%!  user:expand_query(+Query, -Expanded, +Bindings, -ExpandedBindings) is semidet.
+%
+%   Toplevel hook: `listing(Name)` of a skill lists its skill-language
+%   declarations too (and never enters the tracer for a name that has no
+%   predicate); `help(Name)` of a name without an arity shows every
+%   documented predicate of that name in the REPL's modules, or the
+%   skill's declarations.
+
+user:expand_query(Query, Expanded, Bindings, Bindings) :-
+    nonvar(Query),
+    crs_repl:repl_query(Query, Expanded),
+    Expanded \== Query.
+
+%!  repl_query(+Query, -Expanded) is det.
+%
+%   Query with listing/1 and help/1 calls replaced (see
+%   user:expand_query/4), through the control constructs.
+
+repl_query(Q, Q) :-
+    var(Q),
+    !.
+repl_query((A, B), (EA, EB)) :-
+    !,
+    repl_query(A, EA),
+    repl_query(B, EB).
+repl_query((A ; B), (EA ; EB)) :-
+    !,
+    repl_query(A, EA),
+    repl_query(B, EB).
+repl_query((A -> B), (EA -> EB)) :-
+    !,
+    repl_query(A, EA),
+    repl_query(B, EB).
+repl_query(listing(Spec), crs_repl:repl_listing(Spec)) :-
+    nonvar(Spec),
+    !.
+repl_query(help(Name), crs_repl:repl_help(Name)) :-
+    atom(Name),
+    !.
+repl_query(Q, Q).
+
+%!  repl_listing(+Spec) is det.
+%
+%   listing/1 for the REPL: the skill-language declarations of Spec (if
+%   any), then its Prolog clauses (if any); a name that is neither gets
+%   a warning, not the tracer.
+
+repl_listing(Spec) :-
+    (   catch(spec_head(Spec, Head), _, fail),
+        skill_decl(Head, _, _, _)
+    ->  skill_listing(Spec),
+        Skill = true
+    ;   Skill = false
+    ),
+    catch(listing(Spec), error(existence_error(procedure, _), _), NoPred = true),
+    (   NoPred == true,
+        Skill == false
+    ->  print_message(warning, format("~q is neither a predicate nor a skill", [Spec]))
+    ;   true
+    ).
+
+%!  repl_help(+Name) is det.
+%
+%   help/1 for the REPL: with a bare name, the documentation of every
+%   predicate of that name in the REPL's modules (`help(reduce)` shows
+%   reduce/2), a skill's declarations, else SWI-Prolog's help/1.
+
+repl_help(Name) :-
+    findall(Name/A, ( member(M, [crs_repl, crs, skill_lang]),
+                      current_predicate(M:Name/A),
+                      functor(H, Name, A),
+                      predicate_property(M:H, exported) ), PIs0),
+    sort(PIs0, PIs),
+    (   PIs \== []
+    ->  forall(member(PI, PIs), help(PI))
+    ;   skill_decl(any(Name), _, _, _)
+    ->  skill_listing(Name)
+    ;   help(Name)
+    ).
+
+%!  full_answers is det.
+%
+%   Print toplevel answers whole: no `|...` cut of long lists and deep
+%   terms (run/2 results), keeping the other answer options.
+
+full_answers :-
+    (   current_prolog_flag(answer_write_options, Options0)
+    ->  true
+    ;   Options0 = [quoted(true), portray(true), spacing(next_argument)]
+    ),
+    exclude(is_max_depth, Options0, Options1),
+    set_prolog_flag(answer_write_options, [max_depth(0)|Options1]).
+
+%!  is_max_depth(+Option) is semidet.
+
+is_max_depth(max_depth(_)).
+
+:- initialization(full_answers).

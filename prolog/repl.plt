@@ -168,6 +168,55 @@ test(help_prints) :-
     with_output_to(string(S), crs_help),
     assertion(sub_string(S, _, _, _, "run(+Task, -Result)")).
 
+test(unknown_skill_did_you_mean) :-
+    catch(run(peg_in_hol, _), error(existence_error(skill, S), context(_, Msg)), true),
+    assertion(S == peg_in_hol),
+    assertion(Msg == "did you mean peg_in_hole?").
+
+test(unknown_skill_lists_known) :-
+    catch(run(zzz_nothing, _), error(existence_error(skill, _), context(_, Msg)), true),
+    assertion(sub_string(Msg, 0, _, _, "known: ")),
+    assertion(sub_string(Msg, _, _, _, "peg_in_hole")).
+
+test(skill_listing_of_a_name) :-
+    with_output_to(string(Out), skill_listing(touch)),
+    assertion(sub_string(Out, _, _, _, "skill_base.pl:56\ntouch(A) :=>\n    approach_to(A)>>touch_to(A).")),
+    assertion(sub_string(Out, _, _, _, "skill_target(touch(A), A, work, contact).")).
+
+test(skill_listing_of_a_control_skill) :-
+    with_output_to(string(Out), skill_listing(approach_to/1)),
+    assertion(sub_string(Out, _, _, _, "control_skill(approach_to(A), position,")),
+    assertion(sub_string(Out, _, _, _, "adjustment_skill(approach_to(A)).")).
+
+test(skill_listing_primitive) :-
+    with_output_to(string(Out), skill_listing(position_to_s)),
+    assertion(sub_string(Out, _, _, _, "built-in primitive")).
+
+test(skill_listing_unknown, [error(existence_error(skill, tuoch))]) :-
+    skill_listing(tuoch).
+
+test(print_reduction_tree) :-
+    with_output_to(string(Out), print_reduction(touch(d2))),
+    split_string(Out, "\n", "", [L1, L2, L3|_]),
+    assertion(sub_string(L1, 0, _, _, "touch(d2)  [skill]  ")),
+    assertion(L2 == "└─ approach_to(d2)>>touch_to(d2)  [concatenation]"),
+    assertion(sub_string(L3, 0, _, _, "   ├─ approach_to(d2)  [control_skill]  ")).
+
+test(listing_query_is_expanded) :-
+    crs_repl:repl_query((X = 1, listing(touch)), Q),
+    assertion(Q == (X = 1, crs_repl:repl_listing(touch))),
+    crs_repl:repl_query(help(reduce), H),
+    assertion(H == crs_repl:repl_help(reduce)),
+    crs_repl:repl_query(help(reduce/2), H2),
+    assertion(H2 == help(reduce/2)).
+
+test(listing_unknown_warns) :-
+    with_output_to(string(_), crs_repl:repl_listing(no_such_thing_here)).
+
+test(answers_are_not_cut) :-
+    current_prolog_flag(answer_write_options, Options),
+    assertion(memberchk(max_depth(0), Options)).
+
 :- end_tests(repl).
 
 message_text(Term, Text) :-

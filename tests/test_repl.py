@@ -151,6 +151,7 @@ def _session(term: Terminal, user_file: Path) -> None:
     out = term.query("run(peg_in_hole, R, [seed(1)]), is_dict(R, result).")
     assert "R = result{" in out and "task:peg_in_hole" in out
     assert re.search(r"success:(true|false)", out)
+    assert "|..." not in out and "step(push_to(d2)" in out  # the whole answer
 
     assert term.eof() == 0
     assert "Traceback" not in term.output
@@ -195,7 +196,8 @@ def test_ctrl_c_stops_a_run_not_the_repl(term: Terminal) -> None:
     time.sleep(1.5)
     term.child.sendintr()
     out = term.expect(PROMPT)
-    assert "Python KeyboardInterrupt: run stopped by Ctrl-C" in out
+    assert "run stopped by Ctrl-C" in out
+    assert "KeyboardInterrupt" not in out and "ERROR" not in out
     assert "X = 1." in term.query("X = 1.")
     assert term.eof() == 0
     assert "Traceback" not in term.output
@@ -224,3 +226,44 @@ def test_queries_from_a_pipe(tmp_path: Path) -> None:
     assert "X = 3." in proc.stdout
     assert "P = touch(d2)" in proc.stdout and "K = skill" in proc.stdout
     assert "Traceback" not in proc.stderr
+
+
+def test_listing_help_did_you_mean_tree_and_history(home: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("PAGER", "cat")  # help/1 pages its text through $PAGER
+    feel = Path(__file__).resolve().parents[1] / "examples" / "feel_wall.pl"
+    t = Terminal(["--no-banner", str(feel)], home)
+    try:
+        t.expect(PROMPT)
+        # listing/1 of a skill: its declarations with file:line, no tracer
+        out = t.query("listing(feel_wall).")
+        assert "feel_wall.pl:10" in out and "feel_wall(A) :=>" in out
+        assert "approach_to(A)>>touch_to(A)." in out and "true." in out
+        assert "Exception" not in out and "trace" not in out
+        out = t.query("listing(no_such_thing).")
+        assert "neither a predicate nor a skill" in out and "Exception" not in out
+        out = t.query("skill_listing(touch/1).")
+        assert "skill_base.pl:56" in out and "skill_target(touch(A), A, work, contact)." in out
+        # help/1 on a bare name
+        out = t.query("help(reduce).")
+        assert "reduce(+Process, -Tree) is det" in out
+        # did you mean
+        out = t.query("run(peg_in_hol, R).")
+        assert "skill `peg_in_hol' does not exist (did you mean peg_in_hole?)" in out
+        # the tree printer
+        out = t.query("reduce(touch(d2), T), print_reduction(T).")
+        assert "touch(d2)  [skill]" in out and "└─ approach_to(d2)>>touch_to(d2)  [concatenation]" in out
+        assert "   ├─ approach_to(d2)  [control_skill]" in out
+        # answers are not cut with |...
+        out = t.query("numlist(1, 40, L).")
+        assert "37, 38, 39, 40]." in out and "|..." not in out
+        assert t.eof() == 0
+    finally:
+        if t.child.isalive():
+            t.child.terminate(force=True)
+    # Ctrl-D kept this session's queries, as swipl does
+    histories = list((home / ".config" / "swi-prolog" / "dir-history").glob("*"))
+    assert len(histories) == 1
+    saved = histories[0].read_text()
+    assert "numlist(1, 40, L)." in saved.replace("\\040", " ")  # editline escapes spaces
+    assert "Traceback" not in t.output
