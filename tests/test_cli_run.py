@@ -129,7 +129,7 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
     pixels = np.asarray(final.resize((64, 48))).reshape(-1, 3)
     assert len(np.unique(pixels, axis=0)) > 20
     with Image.open(out / "run.gif") as im:
-        assert im.format == "GIF" and im.size == (320, 240)
+        assert im.format == "GIF" and im.size == (480, 360)
         assert 1 < im.n_frames <= 80
     # The run can be repeated from the scenario it wrote.
     _, again = _json_run("--scenario", str(out / "scenario.toml"), "--time-limit", "1.5")

@@ -17,14 +17,14 @@ from crs_py.errors import CrsError, InputError
 
 def build_parser() -> argparse.ArgumentParser:
     """Build the argument parser with every subcommand registered."""
-    from crs_py.cli import bench_cmd, fsa_cmd, reduce_cmd, repl_cmd, run_cmd
+    from crs_py.cli import bench_cmd, fsa_cmd, reduce_cmd, repl_cmd, replay_cmd, run_cmd
 
     parser = argparse.ArgumentParser(
         prog="crs",
         description="Robot assembly skills as Prolog rules, run on a simulated arm.",
     )
     sub = parser.add_subparsers(dest="command", required=True)
-    for module in (fsa_cmd, reduce_cmd, run_cmd, repl_cmd, bench_cmd):
+    for module in (fsa_cmd, reduce_cmd, run_cmd, repl_cmd, bench_cmd, replay_cmd):
         module.add_parser(sub)
     return parser
 

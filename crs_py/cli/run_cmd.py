@@ -86,11 +86,13 @@ CONTROLLERS: dict[str, Controller] = {"crs": _crs, "scripted": _scripted}
 #: The controller used when ``--controller`` is not given.
 DEFAULT_CONTROLLER = "crs"
 
-#: Most frames in ``run.gif``, and its picture size (width, height), pixels.
+#: Most frames in ``run.gif``, most frames per simulated second (each costs a
+#: render), and its picture size (width, height), pixels.
 GIF_MAX_FRAMES = 80
-GIF_SIZE = (320, 240)
+GIF_MAX_FPS = 6
+GIF_SIZE = (480, 360)
 #: ``final.png`` picture size (width, height), pixels.
-FINAL_SIZE = (640, 480)
+FINAL_SIZE = (800, 600)
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -161,7 +163,8 @@ def run(args: argparse.Namespace) -> int:
         from crs_sim.render import FrameRecorder
 
         ticks_in_limit = args.time_limit_s * scenario.control_hz
-        every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
+        every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)),
+                    int(scenario.control_hz // GIF_MAX_FPS))
         recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
         observer = _FinalFrameObserver(recorder, scenario)
 
@@ -219,7 +222,7 @@ class _FinalFrameObserver:
 
     def final_frame(self, size: tuple[int, int]) -> Any:
         """RGB picture of the state after the last tick (None when nothing was observed)."""
-        from crs_sim.render import render_rgb, restore
+        from crs_sim.render import render_final, restore
         from crs_sim.world import World
 
         if self.last is None:
@@ -227,7 +230,7 @@ class _FinalFrameObserver:
         world = World(self.scenario, gui=False, kb=self.kb)
         try:
             restore(world.client, self.last)
-            return render_rgb(world.client, world.X_WT, size, self.recorder.camera)
+            return render_final(world, size, self.recorder.camera)
         finally:
             world.close()
 
@@ -269,7 +272,7 @@ def _write_artefacts(out: Path, scenario: Scenario, result: RunResult,
     (out / "summary.json").write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
     (out / "scenario.toml").write_text(scenario.to_toml(), encoding="utf-8")
     if result.trace:
-        plot_run(result, out / "plot.png", force_limit_n=scenario.force_limit_n)
+        plot_run(result, out / "plot.png", force_limit_n=scenario.force_limit_n, meta=report)
     final = observer.final_frame(FINAL_SIZE)
     if final is not None:
         save_png(final, out / "final.png")

@@ -2,10 +2,18 @@
 
 Frames come from PyBullet's software renderer (``ER_TINY_RENDERER``), which
 works without a display (DIRECT mode). The camera is aimed at the hole, the
-origin of the task frame T, from a pose fixed in T: above the surface and out
-on the approach side (+x of T) and to the side (-y of T), with T's z (the hole
+origin of the task frame T, from a pose fixed in T: a little above the surface,
+out on the approach side (+x of T) and in front (-y of T), with T's z (the hole
 axis) pointing up in the picture. So the pictures look the same whatever the
-fixture's orientation in the world W.
+fixture's orientation in the world W. It frames the shaft and the hole (a view
+about 60 mm high at the hole), so the millimetre motions of a run show.
+
+The pictures are a cutaway: the part's wall between the hole and the camera
+(the boxes on the -y side of the hole) is drawn transparent
+(:func:`cutaway`; visual only, its collision shape stays), so the shaft is
+seen inside the hole. :func:`annotate` writes the simulated time and the
+running stage on a frame, and :func:`with_inset` adds a close-up
+(:data:`CLOSE_UP`) of the hole in a corner.
 """
 
 from __future__ import annotations
@@ -21,7 +29,7 @@ from crs_py.errors import InputError, SimError
 from crs_py.frames import matrix_to_quat
 
 #: Default picture size, pixels (width, height).
-DEFAULT_SIZE: tuple[int, int] = (320, 240)
+DEFAULT_SIZE: tuple[int, int] = (480, 360)
 
 
 def pose_to_pq(X: Any) -> tuple[np.ndarray, np.ndarray]:
@@ -59,9 +67,9 @@ class Camera:
         far_m: Far clip distance.
     """
 
-    p_TEye_T: tuple[float, float, float] = (0.16, -0.22, 0.13)
-    p_TTarget_T: tuple[float, float, float] = (0.0, 0.0, 0.02)
-    fov_deg: float = 35.0
+    p_TEye_T: tuple[float, float, float] = (0.012, -0.15, 0.03)
+    p_TTarget_T: tuple[float, float, float] = (0.006, 0.0, -0.001)
+    fov_deg: float = 25.0
     near_m: float = 0.01
     far_m: float = 3.0
 
@@ -77,6 +85,109 @@ class Camera:
         proj = p.computeProjectionMatrixFOV(self.fov_deg, width / height,
                                             self.near_m, self.far_m)
         return list(view), list(proj)
+
+
+CLOSE_UP = Camera(p_TEye_T=(0.0, -0.09, -0.004), p_TTarget_T=(0.0, 0.0, -0.006), fov_deg=14.0)
+"""A close-up of the hole through the cut-away wall: the shaft's depth in the hole."""
+
+
+def cutaway(client: int, body: int, X_WA: Any, hole_side_m: float) -> int:
+    """Draw the boxes of ``body`` in front of the hole (on the -y side of A) transparent.
+
+    Visual only: the collision shapes stay, so the physics does not change.
+
+    Args:
+        client: PyBullet physics client id.
+        body: The part's multibody (its links are the boxes).
+        X_WA: Pose of the part frame A (the real hole frame) in W.
+        hole_side_m: Side of the hole, m.
+
+    Returns:
+        The number of boxes made transparent.
+    """
+    p_WA, q_WA = pose_to_pq(X_WA)
+    R_WA = np.asarray(p.getMatrixFromQuaternion(q_WA.tolist()), dtype=float).reshape(3, 3)
+    hidden = 0
+    for link in range(p.getNumJoints(body, physicsClientId=client)):
+        p_WL = np.asarray(p.getLinkState(body, link, physicsClientId=client)[4], dtype=float)
+        y_A = float((R_WA.T @ (p_WL - p_WA))[1])
+        if y_A < -0.5 * hole_side_m:
+            p.changeVisualShape(body, link, rgbaColor=[0.6, 0.6, 0.65, 0.0],
+                                physicsClientId=client)
+            hidden += 1
+    return hidden
+
+
+def cutaway_world(world: Any) -> int:
+    """:func:`cutaway` of a :class:`crs_sim.world.World`'s part (once per world)."""
+    if getattr(world, "_crs_cutaway", False):
+        return 0
+    n = cutaway(world.client, world.block, world.X_WT_true, world.spec.hole_side_m)
+    world._crs_cutaway = True
+    return n
+
+
+def _font(px: int) -> Any:
+    from PIL import ImageFont
+
+    try:
+        return ImageFont.load_default(size=px)
+    except TypeError:  # Pillow < 10.1: one bitmap size
+        return ImageFont.load_default()
+
+
+def annotate(rgb: np.ndarray, lines: Sequence[str]) -> np.ndarray:
+    """``rgb`` with ``lines`` of text in a dark box at its top left (a copy).
+
+    The text height follows the picture (1/22 of its height, at least 10 px).
+    """
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(rgb, mode="RGB")
+    draw = ImageDraw.Draw(image)
+    px = max(10, image.height // 22)
+    font = _font(px)
+    pad = max(3, px // 3)
+    widths = [draw.textlength(line, font=font) for line in lines]
+    box_w = int(max(widths, default=0)) + 2 * pad
+    box_h = len(lines) * (px + pad) + pad
+    draw.rectangle((0, 0, box_w, box_h), fill=(20, 20, 28))
+    for i, line in enumerate(lines):
+        draw.text((pad, pad + i * (px + pad)), line, fill=(255, 255, 255), font=font)
+    return np.asarray(image)
+
+
+def with_inset(main: np.ndarray, inset: np.ndarray, label: str = "close-up") -> np.ndarray:
+    """``main`` with ``inset`` pasted at its bottom right, framed and labelled (a copy)."""
+    from PIL import Image, ImageDraw
+
+    image = Image.fromarray(main, mode="RGB")
+    small = Image.fromarray(inset, mode="RGB")
+    border = 3
+    x = image.width - small.width - border - 6
+    y = image.height - small.height - border - 6
+    draw = ImageDraw.Draw(image)
+    draw.rectangle((x - border, y - border, x + small.width + border - 1,
+                    y + small.height + border - 1), fill=(250, 200, 40))
+    image.paste(small, (x, y))
+    px = max(10, small.height // 12)
+    draw.text((x + 4, y + 2), label, fill=(250, 200, 40), font=_font(px))
+    return np.asarray(image)
+
+
+def render_final(world: Any, size: tuple[int, int], camera: "Camera | None" = None) -> np.ndarray:
+    """The framed picture of ``world`` now, cut away, with a close-up of the hole inset.
+
+    Args:
+        world: A :class:`crs_sim.world.World`.
+        size: Picture (width, height), pixels; the inset is 3/8 of it.
+        camera: Main camera (the default when None).
+    """
+    cutaway_world(world)
+    main = render_rgb(world.client, world.X_WT, size, camera)
+    inset_size = (max(8, size[0] * 3 // 8), max(6, size[1] * 3 // 8))
+    inset = render_rgb(world.client, world.X_WT, inset_size, CLOSE_UP)
+    return with_inset(main, inset)
 
 
 def render_rgb(client: int, X_WT: Any, size: tuple[int, int] = DEFAULT_SIZE,
@@ -183,12 +294,20 @@ class FrameRecorder:
     def __call__(self, world: Any, tick: Any = None) -> None:
         """Observe one control tick; take a picture on every ``every``-th."""
         if self.ticks % self.every == 0:
-            self.capture(world)
+            self.capture(world, tick)
         self.ticks += 1
 
-    def capture(self, world: Any) -> None:
-        """Take a picture now (also used for the final frame)."""
-        self.frames.append(render_rgb(world.client, world.X_WT, self.size, self.camera))
+    def capture(self, world: Any, tick: Any = None) -> None:
+        """Take a picture now (also used for the final frame), cut away and annotated.
+
+        With a tick record, the frame shows its simulated time and process.
+        """
+        if hasattr(world, "block"):
+            cutaway_world(world)
+        rgb = render_rgb(world.client, world.X_WT, self.size, self.camera)
+        if tick is not None:
+            rgb = annotate(rgb, frame_lines(tick))
+        self.frames.append(rgb)
         if len(self.frames) > self.max_frames:
             self.frames = self.frames[::2]
             self.every *= 2
@@ -245,3 +364,15 @@ def restore(client: int, snap: Snapshot) -> None:
         p.resetBasePositionAndOrientation(uid, list(pos), list(orn), physicsClientId=client)
         for j, q in enumerate(joints):
             p.resetJointState(uid, j, q, physicsClientId=client)
+
+
+def frame_lines(tick: Any) -> list[str]:
+    """The overlay text of a frame: simulated time, process and automaton states."""
+    lines = [f"t = {float(tick.t_s):6.3f} s"]
+    process = str(getattr(tick, "process", "") or "")
+    if process:
+        lines.append(process if process != "none" else "end of task")
+    states = getattr(tick, "states", None) or {}
+    if states:
+        lines.append("  ".join(f"{d} {st}" for d, st in sorted(states.items())))
+    return lines
