@@ -151,7 +151,7 @@ def test_final_frame_redraws_the_runs_own_parts() -> None:
     from crs_py.kb import apply_scenario
     from crs_py.scenario import Scenario
     from crs_py.session import Session
-    from crs_sim.render import FrameRecorder, render_rgb
+    from crs_sim.render import FrameRecorder, render_final
     from crs_sim.world import World
 
     scenario = Scenario(seed=2)
@@ -166,5 +166,5 @@ def test_final_frame_redraws_the_runs_own_parts() -> None:
         for _ in range(5):
             world.step()
         observer(world, None)  # type: ignore[arg-type]  # the recorder ignores the record
-        seen = render_rgb(world.client, world.X_WT, size, observer.recorder.camera)
+        seen = render_final(world, size, observer.recorder.camera)  # with its close-up inset
     assert np.array_equal(observer.final_frame(size), seen)
