@@ -33,8 +33,16 @@ class SkillFileError(InputError):
         self.line = line
         self.column = column
         self.detail = detail
-        where = f"{file}:{line}:{column}" if line else file
+        where = (f"{file}:{line}:{column}" if column else f"{file}:{line}") if line else file
         super().__init__(f"{where}: {detail}")
+
+
+class HaltError(InputError):
+    """Prolog code called ``halt/0,1``; crs refused it and ended the query instead.
+
+    The process keeps running (an embedded Prolog that halts would end the
+    Python process); the command-line tool exits with status 2.
+    """
 
 
 class UnknownSkillError(InputError):

@@ -60,7 +60,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
 
 
 def _common(parser: argparse.ArgumentParser) -> None:
-    """The NAME, --variant, --full and FILES arguments of both actions."""
+    """The NAME, --variant, --full, FILES and --trust arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', peg_in_hole")
     parser.add_argument("--variant", choices=("new", "legacy"), default="new",
@@ -70,6 +70,9 @@ def _common(parser: argparse.ArgumentParser) -> None:
                              "instead of the stage graph")
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to consult first")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
 
 
 def _load(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
@@ -78,7 +81,7 @@ def _load(args: argparse.Namespace) -> tuple[str, dict[str, Any]]:
     A name of one stage (a primitive, control skill or product), or any name
     with ``--full``, gives its automaton.
     """
-    with Session(args.files) as session:
+    with Session(args.files, trusted=args.trust) as session:
         fsa = session.fsa(args.name, args.variant)  # unknown or bad names: exit 2 here
         if args.full or fsa.get("kind") == "primitive" or len(fsa.get("stages") or []) < 2 \
                 and len(fsa.get("skills") or []) < 2:
