@@ -69,10 +69,7 @@ def test_plain_lines_on_stderr_and_one_json_object_on_stdout() -> None:
                     r"d2 \[l,m\] F [+-]\d+\.\d\d N p [+-]\d+\.\d\d mm$", lines[0])
     assert "touch(d2) > touch_to(d2)  d2 [l,s]" in lines[1]
     assert lines[2].endswith("end of task")
-    quiet = crs("run", "touch(d2)", "--quiet")
-    assert quiet.returncode == 0, quiet.stderr
-    assert " s wall] " not in quiet.stderr and " s wall] " not in quiet.stdout
-    assert "SUCCESS" in quiet.stdout
+    # --quiet shows nothing: tests/test_replay.py's saved run checks it
 
 
 # ------------------------------------------------------------ logic

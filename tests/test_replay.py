@@ -31,6 +31,8 @@ def saved(tmp_path_factory: pytest.TempPathFactory) -> Path:
     proc = crs("run", "peg_in_hole", "--controller", "scripted", "--time-limit", "1.5",
                "--seed", "3", "--out", str(out), "--quiet")
     assert proc.returncode in (0, 1), proc.stderr
+    assert " s wall] " not in proc.stderr + proc.stdout  # --quiet: no progress lines
+    assert "peg_in_hole (scripted controller)" in proc.stdout
     return out
 
 
