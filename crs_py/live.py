@@ -132,12 +132,14 @@ class LiveView:
         self._start = clock()
         self._last = -1e9
         self._screen: Any = None
+        self._tree_lines: list[Any] | None = None
 
     def set_tree(self, tree: Mapping[str, Any] | None) -> None:
         """Show the reduction tree ``tree`` (before the first tick)."""
         self.rows = outline(tree)
         self._stage_rows = [i for i, r in enumerate(self.rows) if r.stage]
         self._active = None
+        self._tree_lines = None
 
     def _start_screen(self) -> None:
         from rich.console import Console
@@ -174,6 +176,7 @@ class LiveView:
         if self._active is not None:
             self._finish(self.rows[self._active])
             self._active = None
+        self._tree_lines = None
         if self.live and self._screen is not None:
             self._redraw(outcome)
             self._screen.stop()
@@ -189,6 +192,7 @@ class LiveView:
     def _enter(self, tick: "TickRecord") -> None:
         """The run entered the phase ``tick.process``: move the active mark."""
         self.process = tick.process
+        self._tree_lines = None
         if tick.process.startswith("adjust("):
             if self._active is not None:
                 self.rows[self._active].note = f"adjusting {_adjusted(tick.process)}"
@@ -281,40 +285,55 @@ class LiveView:
         self.redraws += 1
 
     def renderable(self, outcome: str | None = None) -> Any:
-        """The screen as a ``rich`` renderable."""
+        """The screen as a ``rich`` renderable: plain styled lines (cheap to draw)."""
         from rich.console import Group
-        from rich.table import Table
         from rich.text import Text
-        from rich.tree import Tree
 
         wall = self.clock() - self._start
         head = Text.assemble((self.title, "bold"), "   sim ", (f"{self.t_s:7.3f} s", "cyan"),
                              "   wall ", (f"{wall:6.1f} s", "cyan"))
-        parts: list[Any] = [head]
-        if self.rows:
-            marks = {"done": ("✓ ", "green"), "active": ("▶ ", "bold yellow"),
-                     "todo": ("  ", "dim"), "skipped": ("- ", "dim")}
-            root = self._row_text(0, marks)
-            tree = Tree(root, guide_style="dim")
-            stack: list[tuple[int, Tree]] = [(0, tree)]
-            for i, row in enumerate(self.rows[1:], start=1):
-                while stack and stack[-1][0] >= row.depth:
-                    stack.pop()
-                parent = stack[-1][1] if stack else tree
-                stack.append((row.depth, parent.add(self._row_text(i, marks))))
-            parts.append(tree)
-        table = Table(box=None, pad_edge=False, header_style="bold")
-        for col in ("dir", "mode", "[F,P]", "force N", "position mm"):
-            # Text cells: "[s,m]" as a plain string would be read as rich markup
-            table.add_column(Text(col), justify="right" if col.endswith(("N", "mm")) else "left")
+        if self._tree_lines is None:
+            self._tree_lines = self._tree_text()
+        parts: list[Any] = [head, *self._tree_lines,
+                            Text.assemble("process ", (self.process or "-", "yellow")),
+                            Text(f"{'dir':<4} {'mode':<9} {'[F,P]':<9} {'force N':>8}  "
+                                 f"{'position mm':>11}", style="bold")]
         for d, mode, state, force, pos in self._directions():
-            table.add_row(Text(d), Text(mode), Text(state, style="bold"),
-                          Text(f"{force:+8.2f}"), Text(f"{pos:+8.3f}"))
-        parts.append(Text.assemble("process ", (self.process or "-", "yellow")))
-        parts.append(table)
+            # Text, not markup: "[s,m]" would be read as a rich style tag
+            parts.append(Text.assemble(f"{d:<4} {mode:<9} ", (f"{state:<9}", "bold"),
+                                       f" {force:+8.2f}  {pos:+11.3f}"))
         if outcome:
             parts.append(Text(outcome, style="bold"))
         return Group(*parts)
+
+    def _tree_text(self) -> list[Any]:
+        """The outline as one styled line per row, with tree guides."""
+        from rich.text import Text
+
+        marks = {"done": ("✓ ", "green"), "active": ("▶ ", "bold yellow"),
+                 "todo": ("  ", "dim"), "skipped": ("- ", "dim")}
+        lines = []
+        for i, row in enumerate(self.rows):
+            guide = ""
+            for depth in range(1, row.depth + 1):
+                last = self._last_at(i, depth)
+                if depth == row.depth:
+                    guide += "└── " if last else "├── "
+                else:
+                    guide += "    " if last else "│   "
+            text = Text(guide, style="dim")
+            text.append_text(self._row_text(i, marks))
+            lines.append(text)
+        return lines
+
+    def _last_at(self, i: int, depth: int) -> bool:
+        """True when row ``i``'s ancestor at ``depth`` (or the row) has no later sibling."""
+        for row in self.rows[i + 1:]:
+            if row.depth < depth:
+                return True
+            if row.depth == depth:
+                return False
+        return True
 
     def _row_text(self, i: int, marks: Mapping[str, tuple[str, str]]) -> Any:
         from rich.text import Text

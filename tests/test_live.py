@@ -130,4 +130,6 @@ def test_view_marks_active_stage_adjustment_and_rate_limits(fit_tree: dict[str, 
     screen = _ANSI.sub("", out.getvalue()).split("fit   sim")[-1]
     assert "✓ approach_to(d1)*keep_to_leave(d2)  0.004-0.600 s" in screen
     assert "✓ touch_to(d1)*keep_to_leave(d2)  1.200-1.200 s" in screen
-    assert "d1   force  [l,s]" in screen and "+0.50" in screen and "+1.000" in screen
+    assert re.search(r"d1\s+force\s+\[l,s\]\s+\+0\.50\s+\+1\.000", screen)
+    assert "├── ✓ approach_to(d1)*keep_to_leave(d2)" in screen
+    assert "    └── keep_to_leave(d2)" in screen or "    └── ✓ keep_to_leave(d2)" in screen
