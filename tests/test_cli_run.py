@@ -133,7 +133,7 @@ def test_out_writes_valid_artefacts(tmp_path: Path) -> None:
     pixels = np.asarray(final.resize((64, 48))).reshape(-1, 3)
     assert len(np.unique(pixels, axis=0)) > 20
     with Image.open(out / "run.gif") as im:
-        assert im.format == "GIF" and im.size == (320, 240)
+        assert im.format == "GIF" and im.size == (480, 360)
         assert 1 < im.n_frames <= 80
     # The run can be repeated from the scenario it wrote.
     _, again = _json_run("--scenario", str(out / "scenario.toml"), "--time-limit", "1.5")
@@ -155,7 +155,7 @@ def test_final_frame_redraws_the_runs_own_parts() -> None:
     from crs_py.kb import apply_scenario
     from crs_py.scenario import Scenario
     from crs_py.session import Session
-    from crs_sim.render import FrameRecorder, render_rgb
+    from crs_sim.render import FrameRecorder, render_final
     from crs_sim.world import World
 
     scenario = Scenario(seed=2)
@@ -170,5 +170,5 @@ def test_final_frame_redraws_the_runs_own_parts() -> None:
         for _ in range(5):
             world.step()
         observer(world, None)  # type: ignore[arg-type]  # the recorder ignores the record
-        seen = render_rgb(world.client, world.X_WT, size, observer.recorder.camera)
+        seen = render_final(world, size, observer.recorder.camera)  # with its close-up inset
     assert np.array_equal(observer.final_frame(size), seen)

@@ -36,6 +36,7 @@ def build_parser() -> argparse.ArgumentParser:
         list_cmd,
         reduce_cmd,
         repl_cmd,
+        replay_cmd,
         run_cmd,
     )
     from crs_py.cli._parser import CrsParser
@@ -48,7 +49,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND",
                                 parser_class=CrsParser)
     for module in (run_cmd, list_cmd, reduce_cmd, fsa_cmd, check_cmd, repl_cmd, bench_cmd,
-                   experiment_cmd, examples_cmd, completion_cmd):
+                   experiment_cmd, replay_cmd, examples_cmd, completion_cmd):
         module.add_parser(sub)
     return parser
 

@@ -71,7 +71,10 @@ def _crs(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
     config = SchedulerConfig(task_time_limit_s=args.time_limit_s)
     with Session(args.files, trusted=args.trust) as session:
         tree = session.reduce(args.task)  # bad task: exit 2 before anything moves
-        if not args.json:
+        view = getattr(args, "live_view", None)
+        if view is not None:
+            view.set_tree(tree)
+        if not args.json and not (view is not None and view.live):
             print("reduction tree:")
             print(format_tree(tree, base=os.getcwd()))
             sys.stdout.flush()
@@ -88,11 +91,13 @@ CONTROLLERS: dict[str, Controller] = {"crs": _crs, "scripted": _scripted}
 #: The controller used when ``--controller`` is not given.
 DEFAULT_CONTROLLER = "crs"
 
-#: Most frames in ``run.gif``, and its picture size (width, height), pixels.
+#: Most frames in ``run.gif``, most frames per simulated second (each costs a
+#: render), and its picture size (width, height), pixels.
 GIF_MAX_FRAMES = 80
-GIF_SIZE = (320, 240)
+GIF_MAX_FPS = 6
+GIF_SIZE = (480, 360)
 #: ``final.png`` picture size (width, height), pixels.
-FINAL_SIZE = (640, 480)
+FINAL_SIZE = (800, 600)
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -130,6 +135,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--force", action="store_true",
                         help="with --out: replace another run's files in DIR")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
+    parser.add_argument("-q", "--quiet", action="store_true",
+                        help="no progress (default: a live status on a terminal, "
+                             "else one line per stage on stderr)")
     parser.set_defaults(func=run)
 
 
@@ -169,7 +177,15 @@ def run(args: argparse.Namespace) -> int:
     if out_dir is not None:
         observer = artefact_observer(scenario, args.time_limit_s)
 
-    result = controller(args, scenario, trace=out_dir is not None, observer=observer)
+    from crs_py.live import combine, view_for
+
+    args.live_view = None if args.quiet else view_for(args, scenario)
+    try:
+        result = controller(args, scenario, trace=out_dir is not None,
+                            observer=combine([observer, args.live_view]))
+    finally:
+        if args.live_view is not None:
+            args.live_view.close()
 
     report = run_report(args.task, args.controller,
                         args.fsa if args.controller == "crs" else None, result, scenario)
@@ -197,7 +213,8 @@ def artefact_observer(scenario: Scenario, time_limit_s: float) -> "_FinalFrameOb
     from crs_sim.render import FrameRecorder
 
     ticks_in_limit = time_limit_s * scenario.control_hz
-    every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)))
+    every = max(1, int(ticks_in_limit // (4 * GIF_MAX_FRAMES)),
+                int(scenario.control_hz // GIF_MAX_FPS))
     recorder = FrameRecorder(every=every, max_frames=GIF_MAX_FRAMES, size=GIF_SIZE)
     return _FinalFrameObserver(recorder, scenario)
 
@@ -233,7 +250,7 @@ class _FinalFrameObserver:
 
     def final_frame(self, size: tuple[int, int]) -> Any:
         """RGB picture of the state after the last tick (None when nothing was observed)."""
-        from crs_sim.render import render_rgb, restore
+        from crs_sim.render import render_final, restore
         from crs_sim.world import World
 
         if self.last is None:
@@ -241,7 +258,7 @@ class _FinalFrameObserver:
         world = World(self.scenario, gui=False, kb=self.kb)
         try:
             restore(world.client, self.last)
-            return render_rgb(world.client, world.X_WT, size, self.recorder.camera)
+            return render_final(world, size, self.recorder.camera)
         finally:
             world.close()
 
@@ -304,7 +321,7 @@ def write_artefacts(out: Path, scenario: Scenario, result: RunResult,
     written.append("scenario.toml")
     if result.trace:
         with atomic_path(out / "plot.png") as tmp:
-            plot_run(result, tmp, force_limit_n=scenario.force_limit_n)
+            plot_run(result, tmp, force_limit_n=scenario.force_limit_n, meta=report)
         written.append("plot.png")
     final = observer.final_frame(FINAL_SIZE)
     if final is not None:
