@@ -60,7 +60,10 @@ def test_unknown_name_exits_2_naming_it() -> None:
     proc = crs("fsa", "stats", "fly_to(d1)", "--json")
     assert proc.returncode == 2
     assert "fly_to(d1)" in proc.stderr
-    assert proc.stdout == ""
+    # --json: stdout holds only the error object (the one-object contract)
+    error = json.loads(proc.stdout)
+    assert error["exit"] == 2 and error["error"]["type"] == "UnknownSkillError"
+    assert "fly_to(d1)" in error["error"]["message"]
 
 
 def test_syntax_error_in_skill_file_exits_2_with_file_line(tmp_path: Path) -> None:
@@ -73,7 +76,10 @@ def test_syntax_error_in_skill_file_exits_2_with_file_line(tmp_path: Path) -> No
         proc = crs(*args)
         assert proc.returncode == 2, (args, proc.stdout, proc.stderr)
         assert f"{bad.resolve()}:2:" in proc.stderr
-        assert proc.stdout == ""
+        if "--json" in args:
+            assert json.loads(proc.stdout)["exit"] == 2
+        else:
+            assert proc.stdout == ""
 
 
 def test_user_skill_file_is_consulted(tmp_path: Path) -> None:
