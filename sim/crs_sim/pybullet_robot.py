@@ -147,7 +147,8 @@ class ArmKinematics:
         """The damped pseudo-inverse ``J^T (J J^T + lambda^2 I)^-1`` of the Jacobian at q (rows)."""
         J = self.jacobian(q)
         self.jacobians += 1
-        return (J.T @ np.linalg.inv(J @ J.T + self._damping2)).tolist()
+        rows: list[list[float]] = (J.T @ np.linalg.inv(J @ J.T + self._damping2)).tolist()
+        return rows
 
     def track(self, X_BF: Mat, q: list[float], pose_q: PoseTuple) -> tuple[list[float], PoseTuple] | None:
         """Differential IK: joints near ``q`` that put the flange at ``X_BF``, or None.
