@@ -82,7 +82,7 @@ def run_title(result: RunResult, meta: Mapping[str, Any] | None = None) -> str:
     meta = meta or {}
     scenario = meta.get("scenario") if isinstance(meta.get("scenario"), Mapping) else {}
     seed = meta.get("seed", scenario.get("seed") if scenario else None)
-    variant = meta.get("fsa", meta.get("variant"))
+    variant = meta.get("variant", meta.get("fsa"))
     first = str(meta.get("task") or "run")
     words = []
     if meta.get("controller"):

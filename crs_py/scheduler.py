@@ -36,6 +36,7 @@ from crs_py.errors import (
     CrsError,
     InputError,
     ParameterError,
+    PrologError,
     SafetyStop,
     SensorFault,
     UnreachablePoseError,
@@ -199,16 +200,23 @@ class Scheduler:
                 or is malformed (bad input, before anything moves).
         """
         self.session.reduce(task)  # bad input before anything happens in the cell
-        levels = self._tare(task)
         try:
-            handle = ExecHandle(self.session, task, self.variant)
+            levels: dict[str, list[float]] | None = self._tare(task)
+        except SensorFault as exc:  # no reading to tare with: the run ends there, robot at rest
+            self.events.append((self.cell.world.time_s, f"sensor_fault: {exc}"))
+            levels = None
+        if levels is None:
+            reason = "sensor_fault"
+        else:
             try:
-                reason = self._loop(handle)
+                handle = ExecHandle(self.session, task, self.variant)
+                try:
+                    reason = self._loop(handle)
+                finally:
+                    handle.close()
             finally:
-                handle.close()
-        finally:
-            for key, value in levels.items():  # the derived thresholds were this run's only
-                self.session.kb_set_param(key, value)
+                for key, value in levels.items():  # the derived thresholds were this run's only
+                    self.session.kb_set_param(key, value)
         world = self.cell.world
         # Ground truth, never belief: a task that ran an insert skill succeeds
         # only if the shaft is really at the bottom of the hole.
@@ -483,6 +491,8 @@ def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, flo
 
     Raises:
         UnknownSkillError, PrologError: The task does not reduce.
+        SkillError: A stage's target has no range (one line naming the skill
+            and its rule's file:line).
     """
     text = task.replace("\\", "\\\\").replace('"', '\\"')
     goal = (
@@ -491,7 +501,10 @@ def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, flo
         " member(stage(_, Ds), St), member(D-cs(_,_,force,_,_,_), Ds),"
         " knowledge_base:dir_range(S, D, _, range(_,_,Lo,Hi))), L0), sort(L0, L)"
     )
-    found = session.once(goal)
+    try:
+        found = session.once(goal)
+    except PrologError as exc:  # a target without a range: the skill's definition is bad input
+        raise Session._as_input_error(exc, "task", task) from exc
     rows = found.get("L") if found else None
     out: list[tuple[str, float, float]] = []
     for row in rows if isinstance(rows, list) else []:

@@ -69,7 +69,9 @@ def _states_in_trace(path: Path) -> set[str]:
     """Every control-skill state of every tick of a ``trace.jsonl``."""
     states: set[str] = set()
     for line in path.read_text(encoding="utf-8").splitlines():
-        states.update(json.loads(line)["states"].values())
+        record = json.loads(line)
+        if "end" not in record:  # the end line marks a complete trace
+            states.update(record["states"].values())
     return states
 
 
@@ -87,11 +89,20 @@ def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> lis
         "final.png", "plot.png", "run.gif", "scenario.toml", "summary.json", "trace.jsonl"]
     scenario = Scenario.from_file(str(out / "scenario.toml"))
     assert scenario.to_dict() == report["scenario"]
-    assert json.loads((out / "summary.json").read_text(encoding="utf-8")) == report
-    records = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    # summary.json is the --json object plus the run id and the files written before it
+    assert {k: v for k, v in summary.items() if k not in ("run_id", "artefacts")} == report
+    assert sorted(summary["artefacts"]) == sorted(p.name for p in out.iterdir())
+    lines = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
+    # the trace ends with its end line, naming the summary's run id
+    assert lines[-1]["end"]["run_id"] == summary["run_id"]
+    records = lines[:-1]
+    assert lines[-1]["end"]["ticks"] == len(records)
     # One record per control tick, 1/control_hz apart, ending at the run's time.
     dt = 1.0 / scenario.control_hz
-    assert len(records) == round(report["sim_time_s"] / dt)
+    # (the 0.2 s the Sensor is tared at rest before the task are not traced)
+    assert records[0]["t_s"] == pytest.approx(0.2 + dt, abs=1e-6)
+    assert len(records) == round((report["sim_time_s"] - 0.2) / dt)
     times = [r["t_s"] for r in records]
     assert all(b - a == pytest.approx(dt, abs=1e-6) for a, b in zip(times, times[1:]))
     assert times[-1] == pytest.approx(report["sim_time_s"], abs=1e-6)
@@ -123,7 +134,7 @@ def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
     proc = crs("run", "touch(d2)", "--fsa", "legacy", "--json", "--seed", "2", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     report = one_json(proc.stdout)
-    assert report["fsa"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
+    assert report["variant"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
     assert [(s["process"], s["final"]["text"]) for s in report["steps"]] == [
         ("approach_to(d2)", "[d2-[l,s]]"), ("touch_to(d2)", "[d2-[s,s]]")]
     _check_artefacts(out, report, LEGACY_STATES)
@@ -136,9 +147,10 @@ def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     proc = crs("run", "peg_in_hole", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "SUCCESS (inserted)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
-    report = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    assert report["fsa"] == "new" and report["controller"] == "crs"
+    assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    report = {k: v for k, v in summary.items() if k not in ("run_id", "artefacts")}
+    assert report["variant"] == "new" and report["controller"] == "crs"
     records = _check_artefacts(out, report, NEW_STATES)
     # The last tick is the one the task ended in (no process any more).
     assert [r["process"] for r in records[-2:]] == ["push_to(d2)", "none"]
@@ -203,9 +215,10 @@ def test_cli_json_contract() -> None:
     assert all(a["t_end_s"] == b["t_start_s"] for a, b in zip(steps, steps[1:]))
     # The task ends one control tick after its last stage did (the world steps once more).
     dt = 1.0 / report["scenario"]["control_hz"]  # type: ignore[index]
-    assert steps[0]["t_start_s"] == 0.0
+    # The first stage starts once the Sensor is tared at rest (0.2 s, docs/running.md).
+    assert steps[0]["t_start_s"] == pytest.approx(0.2, abs=1e-6)
     assert report["sim_time_s"] - steps[-1]["t_end_s"] == pytest.approx(dt, abs=1e-6)
-    assert report["reason"]["text"] == "inserted" and report["fsa"] == "new"
+    assert report["reason"]["text"] == "inserted" and report["variant"] == "new"
 
 
 def test_cli_readable_output_has_tree_timeline_and_result() -> None:
@@ -230,7 +243,8 @@ def test_user_file_task_runs_from_the_cli() -> None:
 
 
 def test_sensor_dropout_fails_cleanly() -> None:
-    proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
+    # (1.0 itself is refused as bad input: every reading would be missing)
+    proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=0.99")
     assert proc.returncode == 1, proc.stderr
     assert one_json(proc.stdout)["reason"]["text"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
@@ -299,5 +313,7 @@ def test_a_skill_without_ranges_in_a_direction_exits_2() -> None:
     """touch(d1) reduces, but the knowledge base has no work-landmark range along d1."""
     proc = crs("run", "touch(d1)")
     assert proc.returncode == 2
-    assert "touch(d1)" in proc.stderr and "work-d1" in proc.stderr
+    # one line naming the skill, its rule's file:line and the missing range
+    assert "skill touch(d1) (rule touch/1 at " in proc.stderr and "skill_base.pl:" in proc.stderr
+    assert "work/contact along d1 does not exist" in proc.stderr
     assert "Traceback" not in proc.stderr

@@ -83,7 +83,7 @@ def test_plot_title_and_step_labels_do_not_overlap(saved: Path) -> None:
     edges = [k * 0.01 for k in range(13)] + [t_end / 2, t_end]  # twelve crowded steps
     result.steps = [Step(f"step_{k}(d2)", "[d2-[s,s]]", a, b)
                     for k, (a, b) in enumerate(zip(edges, edges[1:]))]
-    meta = {"task": "peg_in_hole", "controller": "crs", "fsa": "legacy", "scenario": {"seed": 3}}
+    meta = {"task": "peg_in_hole", "controller": "crs", "variant": "legacy", "scenario": {"seed": 3}}
     fig = figure_run(result, meta=meta)
     try:
         title = fig._suptitle.get_text()
