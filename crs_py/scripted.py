@@ -98,6 +98,18 @@ def _force(rng: tuple[float, float], speed: float, output: str = "hold") -> dict
     return {"mode": "force", "output": output, "speed": speed, "range": rng}
 
 
+def _servo(rng: tuple[float, float], speed: float, r: SensorReading) -> dict[str, Any]:
+    """A force command that brings the force along d2 into ``rng`` (N) and keeps it there.
+
+    The Robot's ``hold`` keeps the side of the range the force is on (the
+    contract of the automata, docs/skill-language.md), so a hand-written servo
+    asks for ``up`` below the range, ``down`` above it and ``hold`` inside.
+    """
+    f = float(r.F_Tool_T[2]) if r.valid else 0.5 * (rng[0] + rng[1])
+    output = "up" if f < rng[0] else "down" if f > rng[1] else "hold"
+    return _force(rng, speed, output)
+
+
 def _position(output: str, speed: float) -> dict[str, Any]:
     return {"mode": "position", "output": output, "speed": speed}
 
@@ -118,7 +130,7 @@ def _touch(run: _Run, g: ScriptedGains, z_slow: float) -> float:
     settled = 0
     lo, hi = g.press_range_n
     while settled < g.settle_ticks:
-        r = run.tick({"d1": hold, "d3": hold, "d2": _force(g.press_range_n, g.approach_speed_m_s)})
+        r = run.tick({"d1": hold, "d3": hold, "d2": _servo(g.press_range_n, g.approach_speed_m_s, r)})
         settled = settled + 1 if r.valid and lo <= r.F_Tool_T[2] <= hi else 0
     return float(r.p_TTool_T[2])
 
@@ -129,8 +141,10 @@ def _fit(run: _Run, g: ScriptedGains, z_touch: float, x_stop: float, drop: float
     The shaft has dropped when it is ``drop`` below the touched surface, or
     when the far side pushes back along +x (it reached the hole's -x wall).
     """
+    r = run.cell.sensor.read()
     while True:
-        r = run.tick({"d1": _position("down", g.slide_speed_m_s), "d2": _force(g.press_range_n, g.approach_speed_m_s)})
+        r = run.tick({"d1": _position("down", g.slide_speed_m_s),
+                      "d2": _servo(g.press_range_n, g.approach_speed_m_s, r)})
         if r.p_TTool_T[2] < z_touch - drop or (r.valid and r.F_Tool_T[0] > g.wall_n):
             return True
         if r.p_TTool_T[0] < x_stop:
@@ -146,8 +160,9 @@ def _insert(run: _Run, g: ScriptedGains, z_bottom: float) -> None:
     run.cell.sensor.set_ranges({"d2/force": g.insert_range_n})
     lo, _ = g.insert_range_n
     settled = 0
+    r = run.cell.sensor.read()
     while settled < g.settle_ticks:
-        r = run.tick({"d2": _force(g.insert_range_n, g.insert_speed_m_s, "hold")})
+        r = run.tick({"d2": _servo(g.insert_range_n, g.insert_speed_m_s, r)})
         deep = r.p_TTool_T[2] < z_bottom + 1e-3
         settled = settled + 1 if r.valid and deep and lo <= r.F_Tool_T[2] else 0
 
