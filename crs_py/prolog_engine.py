@@ -62,14 +62,16 @@ libraries that stay loaded.
 
 from __future__ import annotations
 
+import contextlib
 import ctypes
 import itertools
 import os
 import re
+import signal
 import threading
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Sequence, Union
+from typing import Any, Callable, Iterator, Sequence, Union
 
 import pyswip  # noqa: F401  (importing it initialises the Prolog engine)
 from pyswip import core as _pl
@@ -550,6 +552,26 @@ class _Api:
         self.string_text = _pl.PL_STRING | _REP_UTF8
 
 
+@contextlib.contextmanager
+def _python_sigint_kept() -> Iterator[None]:
+    """Give SIGINT back to Python after a goal that let Prolog handle it.
+
+    ``guarded/2`` installs Prolog's own SIGINT handler around a load or a
+    limited call and restores Prolog's previous one, which is not Python's:
+    without this, Ctrl-C during a later run would be taken by Prolog and lost.
+    Only the main thread can set signal handlers; elsewhere this does nothing.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    saved = signal.getsignal(signal.SIGINT)
+    try:
+        yield
+    finally:
+        if saved is not None:
+            signal.signal(signal.SIGINT, saved)
+
+
 class PrologEngine:
     """The process's SWI-Prolog engine, owned by one thread.
 
@@ -766,10 +788,11 @@ class PrologEngine:
             UnknownSkillError, ParameterError, PrologError: as :meth:`call`.
         """
         try:
-            result = self.call(
-                "crs_bridge", "call_limited",
-                [float(time_limit_s), module, name, list(args), n_out], 1,
-            )
+            with _python_sigint_kept():
+                result = self.call(
+                    "crs_bridge", "call_limited",
+                    [float(time_limit_s), module, name, list(args), n_out], 1,
+                )
         except PrologError as exc:
             if exc.term.startswith("stop(time_limit("):
                 raise InputError(
@@ -1118,11 +1141,12 @@ class PrologEngine:
             raise SkillFileError(str(path), 0, 0, "no such file")
         self._consulting = True
         try:
-            result = self.call(
-                "crs_bridge", "consult_checked",
-                [file, module, "true" if reload else "not_loaded",
-                 "safe" if safe else "trusted", float(time_limit_s)], 1,
-            )
+            with _python_sigint_kept():
+                result = self.call(
+                    "crs_bridge", "consult_checked",
+                    [file, module, "true" if reload else "not_loaded",
+                     "safe" if safe else "trusted", float(time_limit_s)], 1,
+                )
         finally:
             self._consulting = False
             self._halted = False

@@ -122,11 +122,11 @@ def _start(*args: str) -> subprocess.Popen[str]:
 
 
 def _wait_started(proc: subprocess.Popen[str]) -> None:
-    """Until the child is inside the command: it has imported the simulator (or ended)."""
+    """Until the child is inside the command: its progress shows the first stage (or it ended)."""
     assert proc.stderr is not None
     while True:
         line = proc.stderr.readline()
-        if not line or "pybullet" in line:
+        if not line or " s sim " in line:
             return
 
 

@@ -41,6 +41,7 @@ class JsonChannel:
         self.emitted = False
         self._saved_fd: int | None = None
         self._saved_stdout: TextIO | None = None
+        self._object_to_fd = False
 
     def __enter__(self) -> "JsonChannel":
         if not self.enabled:
@@ -50,15 +51,18 @@ class JsonChannel:
             on_fd1 = sys.stdout.fileno() == 1
         except (AttributeError, OSError, ValueError):
             on_fd1 = False
-        # When Python's stdout is not file descriptor 1 (a host or a test replaced
-        # it), the object goes to that stream and only Python-level text moves.
+        # Text written to file descriptor 1 (Prolog, C libraries) goes to stderr
+        # while the channel is open. The object goes to the real fd 1 when
+        # Python's stdout is fd 1, else to Python's stdout object (a host or a
+        # test replaced it, e.g. pytest's capsys).
+        self._object_to_fd = on_fd1
         self._saved_fd = None
-        if on_fd1:
-            try:
-                self._saved_fd = os.dup(1)
-                os.dup2(2, 1)
-            except OSError:  # no real file descriptors: Python-level only
-                self._saved_fd = None
+        try:
+            os.fstat(1)
+            self._saved_fd = os.dup(1)
+            os.dup2(2, 1)
+        except OSError:  # no real file descriptors: Python-level only
+            self._saved_fd = None
         self._saved_stdout = sys.stdout
         sys.stdout = sys.stderr
         return self
@@ -88,7 +92,7 @@ class JsonChannel:
             sys.stdout.flush()
             return
         sys.stderr.flush()
-        if self._saved_fd is not None:
+        if self._saved_fd is not None and self._object_to_fd:
             data = text.encode("utf-8")
             while data:
                 data = data[os.write(self._saved_fd, data):]
