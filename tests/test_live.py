@@ -44,7 +44,8 @@ def test_live_screen_through_a_pseudo_terminal() -> None:
     assert running, screens[-1]
     screen = running[0]
     assert re.search(r"sim\s+\d+\.\d{3} s\s+wall\s+\d+\.\d s", screen)
-    assert "✓ approach_to(d2)  0.004-0.904 s" in screen
+    # (the task starts after the Sensor's 0.2 s tare at rest)
+    assert "✓ approach_to(d2)  0.204-1.104 s" in screen
     assert re.search(r"d2\s+force\s+\[[lms],[lms]\]\s+[+-]\d+\.\d\d\s+[+-]\d+\.\d{3}", screen)
     # one screen: no frame is taller than the terminal
     for s in screens[:-1]:
@@ -65,7 +66,7 @@ def test_plain_lines_on_stderr_and_one_json_object_on_stdout() -> None:
     assert report["task"] == "touch(d2)"
     lines = [ln for ln in proc.stderr.splitlines() if " s wall] " in ln]
     assert len(lines) == 3, proc.stderr
-    assert re.match(r"\[\s+0\.004 s sim\s+\d+\.\d s wall\] touch\(d2\) > approach_to\(d2\)  "
+    assert re.match(r"\[\s+0\.204 s sim\s+\d+\.\d s wall\] touch\(d2\) > approach_to\(d2\)  "
                     r"d2 \[l,m\] F [+-]\d+\.\d\d N p [+-]\d+\.\d\d mm$", lines[0])
     assert "touch(d2) > touch_to(d2)  d2 [l,s]" in lines[1]
     assert lines[2].endswith("end of task")
