@@ -98,25 +98,30 @@ force where it is. docs/verification.md writes both down.
 robot_motion(robot, position, up,   _, pos).
 robot_motion(robot, position, down, _, neg).
 robot_motion(robot, position, hold, _, none).
-% force mode: up presses (moves along -D) until the force is above the
-% range, then stops; down eases off until below the range; hold servoes
-% the force back to the middle of the range.
+% force mode (Robot.axis_speed): up presses (moves along -D) until the
+% force is beyond_range_n above the range and stays there; down eases off
+% until beyond_range_n below the range (or off the contact) and stays
+% there; hold keeps the force on the side of the range it is on (inside:
+% servo to the middle; above: to hi + beyond; below: to lo - beyond, or
+% stay). Where the Robot only regulates the force (`servo`), the force
+% keeps its value unless the obstacle gives way under it (see phys_next/7).
 robot_motion(robot, force, up,   less, neg).
 robot_motion(robot, force, up,   suit, neg).
-robot_motion(robot, force, up,   more, none).
-robot_motion(robot, force, down, less, none).
+robot_motion(robot, force, up,   more, servo).
+robot_motion(robot, force, down, less, servo).
 robot_motion(robot, force, down, suit, pos).
 robot_motion(robot, force, down, more, pos).
-robot_motion(robot, force, hold, less, neg).
-robot_motion(robot, force, hold, suit, none).
-robot_motion(robot, force, hold, more, pos).
-% ideal: as robot in position mode; in force mode up and down keep
-% pressing or easing past the range edge and hold keeps the force.
+robot_motion(robot, force, hold, less, servo).
+robot_motion(robot, force, hold, suit, servo).
+robot_motion(robot, force, hold, more, servo).
+% ideal: as robot, but force-mode up and down never stop past the range
+% edge (they keep pressing or easing).
 robot_motion(ideal, position, Out, F, M) :-
     robot_motion(robot, position, Out, F, M).
 robot_motion(ideal, force, up,   F, neg) :- qvalue(F).
 robot_motion(ideal, force, down, F, pos) :- qvalue(F).
-robot_motion(ideal, force, hold, F, none) :- qvalue(F).
+robot_motion(ideal, force, hold, F, M) :-
+    robot_motion(robot, force, hold, F, M).
 
 %!  verify_model(?Model) is nondet.
 %
@@ -205,6 +210,8 @@ phys_next(neg, _, F0, P, F, P, progress) :- higher(F0, F).
 phys_next(pos, _, F, P0, F, P, progress) :- higher(P0, P).
 phys_next(pos, _, F0, P, F, P, progress) :- higher(F, F0).
 phys_next(none, true, F0, P, F, P, perturb) :- neighbour(F0, F).
+phys_next(servo, _, F0, P, F, P, perturb) :- higher(F, F0).
+phys_next(servo, true, F0, P, F, P, perturb) :- higher(F0, F).
 
 %!  neighbour(?V0, ?V) is nondet.
 %

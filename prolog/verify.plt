@@ -178,29 +178,40 @@ test(contract_is_total_and_deterministic,
     findall(Mo, robot_motion(M, Mode, O, F, Mo), Ms),
     assertion(length(Ms, 1)).
 
-test(contract_force_up_stops_above_the_range) :-
-    once(robot_motion(robot, force, up, more, none)),
-    once(robot_motion(robot, force, hold, more, pos)),
-    once(robot_motion(ideal, force, hold, more, none)).
+% The contract of crs_py/robot.py (docs/skill-language.md): force-mode up
+% and down go beyond_range_n past the range edge and stay there; hold keeps
+% the side of the range reached (a servo, no motion of its own).
+test(contract_force_mode_keeps_the_side_reached) :-
+    once(robot_motion(robot, force, up, suit, neg)),
+    once(robot_motion(robot, force, up, more, servo)),
+    once(robot_motion(robot, force, down, suit, pos)),
+    once(robot_motion(robot, force, down, less, servo)),
+    forall(member(F, [less, suit, more]),
+           once(robot_motion(robot, force, hold, F, servo))),
+    once(robot_motion(ideal, force, up, more, neg)),
+    once(robot_motion(ideal, force, down, less, pos)).
 
 % The built-in skill base, pinned (docs/verification.md explains each).
 test(builtin_new_robot) :-
     vt_findings(new, robot, Pairs),
-    assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability, touch(d2)-trap,
+    assertion(Pairs == [ insert(d2)-trap,
                          fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
                          fit(d1,d2)-trap ]).
 
 test(builtin_legacy_robot) :-
     vt_findings(legacy, robot, Pairs),
-    assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability,
+    assertion(Pairs == [ insert(d2)-trap,
                          fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
                          fit(d1,d2)-trap ]).
 
-test(touch_trap_comes_from_the_hold_servo) :-
-    vt_findings(new, ideal, Pairs),
-    assertion(\+ memberchk(touch(d2)-trap, Pairs)),
-    vt_findings(new, robot, Pairs1),
-    assertion(memberchk(touch(d2)-trap, Pairs1)).
+% The insert trap is a standstill at [s,m]: the force held in the seating
+% range above the bottom (a jam); the Robot only servoes the force there.
+test(insert_trap_is_a_held_force_above_the_bottom) :-
+    verify([variant(new)], Fs, _),
+    once(member(finding(insert(d2), _, trap, _, Script, LoopFrom, _), Fs)),
+    dry_run(insert(d2), new, Script, Trace),
+    nth1(LoopFrom, Trace, tick(_, _, _, States, _, _)),
+    assertion(States == [d2-[s,m]]).
 
 test(legacy_hole_is_a_mixed_msl_state) :-
     verify([variant(legacy)], Fs, _),

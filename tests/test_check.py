@@ -24,7 +24,7 @@ DOC = Path(__file__).resolve().parent.parent / "docs" / "verification.md"
 
 PRESS = """\
 press_to(D) :=> position_check(D) * force_to_m(D).
-control_skill(press_to(_), force, [[l,s],[s,s]], [[m,s]], [[l,l]]).
+control_skill(press_to(_), force, [[l,s],[s,s]], [[m,s]], [[l,l],[s,l],[m,l]]).
 press(D) :=> press_to(D).
 """
 
@@ -37,12 +37,9 @@ sink(D) :=> lower_to(D).
 
 #: (variant, skill, property, line) of every finding on the built-in base, model robot.
 BUILTIN = {
-    ("new", "push_to(d2)", "reachability", 42),
-    ("new", "touch(d2)", "trap", 56),
     ("new", "fit(d1,d2)", "concatenation", 59),
     ("new", "fit(d1,d2)", "trap", 59),
     ("new", "insert(d2)", "trap", 67),
-    ("legacy", "push_to(d2)", "reachability", 42),
     ("legacy", "fit(d1,d2)", "concatenation", 59),
     ("legacy", "fit(d1,d2)", "trap", 59),
     ("legacy", "insert(d2)", "trap", 67),
@@ -90,12 +87,22 @@ def test_legacy_holes_go_through_mixed_msl_states(capsys: pytest.CaptureFixture[
     assert all("d2-[msl,s]" in f["message"] for f in holes)
 
 
-def test_touch_trap_is_the_robots_hold(capsys: pytest.CaptureFixture[str]) -> None:
-    """The new variant's touch trap goes away with a Robot whose force hold keeps the force."""
-    _, robot = check_json(capsys)
-    _, ideal = check_json(capsys, "--model", "ideal")
-    assert ("touch(d2)", "trap") in {(f["skill"], f["property"]) for f in robot["findings"]}
-    assert ("touch(d2)", "trap") not in {(f["skill"], f["property"]) for f in ideal["findings"]}
+def test_old_contract_findings_are_gone(capsys: pytest.CaptureFixture[str]) -> None:
+    """With the Robot's contract (force hold keeps the side reached, up/down go past
+    the edge), the old model's push_to and touch findings are gone in both models."""
+    for argv in ((), ("--model", "ideal")):
+        _, report = check_json(capsys, *argv)
+        pairs = {(f["skill"], f["property"]) for f in report["findings"]}
+        assert ("touch(d2)", "trap") not in pairs
+        assert ("push_to(d2)", "reachability") not in pairs
+        assert ("insert(d2)", "trap") in pairs
+
+
+def test_insert_trap_is_a_held_force_above_the_bottom(capsys: pytest.CaptureFixture[str]) -> None:
+    _, report = check_json(capsys)
+    [trap] = [f for f in report["findings"] if f["skill"] == "insert(d2)"]
+    assert trap["property"] == "trap" and trap["loop_from"] == 2
+    assert trap["counterexample"] == [{"d2": ["suit", "more"]}, {"d2": ["suit", "more"]}]
 
 
 def test_counterexamples_replay_in_the_dry_run(capsys: pytest.CaptureFixture[str]) -> None:
@@ -133,16 +140,24 @@ def test_broken_file_of_the_doc(tmp_path: Path, capsys: pytest.CaptureFixture[st
     assert "broken.pl:16: stuck_to(d2): reachability" in text
 
 
-def test_press_to_needs_a_drive_the_robot_never_makes(
+def test_press_to_passes_with_the_robots_contract(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """force_to_m in force mode: up takes the force beyond the range and hold keeps
+    it there, so the second reading of ``more`` comes (the first Robot's hold
+    servoed back to mid and made this a trap)."""
     path = tmp_path / "press.pl"
     path.write_text(PRESS)
+    status, report = check_json(capsys, str(path), "--variant", "all")
+    assert (status, report["findings"]) == (0, [])
+    # The same skill without the fail states below the position range is reported:
+    # pressing can push the position out of its range, and [m,l] is in no set.
+    path.write_text(PRESS.replace("[[l,l],[s,l],[m,l]]", "[[l,l]]"))
     status, report = check_json(capsys, str(path))
     assert status == 1
     [trap] = report["findings"]
     assert (trap["skill"], trap["property"]) == ("press(d2)", "trap")
     loop = trap["counterexample"][trap["loop_from"] - 1:]
-    assert [tick["d2"][0] for tick in loop] == ["more", "suit"]
+    assert loop == [{"d2": ["more", "less"]}]
 
 
 def test_a_sound_file_passes_and_session_check(tmp_path: Path,
