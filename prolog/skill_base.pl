@@ -10,9 +10,9 @@ reconstruction otherwise (docs/skill-language.md):
   | control skill    | product                              | mode     | initial                 | success                 | fail                          |
   |------------------|--------------------------------------|----------|-------------------------|-------------------------|-------------------------------|
   | approach_to(D)   | position_to_s(D) * force_check(D)    | position | [l,m] [l,l]             | [l,s] [s,s] [m,s]       | [s,m] [m,m] [s,l] [m,l]       |
-  | touch_to(D)      | position_check(D) * force_to_s(D)    | force    | [l,s] [m,s]             | [s,s]                   | [l,l]                         |
+  | touch_to(D)      | position_check(D) * force_to_s(D)    | force    | [l,s] [m,s]             | [s,s]                   | [l,l] [s,l] [m,l] [s,m] [m,m] |
   | keep_to_leave(D) | force_to_s(D) * position_check(D)    | force    | [s,s] [l,s] [m,s]       | [s,l] [l,l] [m,l]       | [l,m] [s,m] [m,m]             |
-  | push_to(D)       | position_check(D) * force_to_s(D)    | force    | [l,m] [s,m] [m,m]       | [s,s] [m,s]             | [l,l] [s,l] [m,l]             |
+  | push_to(D)       | position_check(D) * force_to_m(D)    | force    | [l,m] [s,m]             | [s,s] [m,s]             | [l,l] [s,l] [m,l] [m,m]       |
 
 This file holds no predicates: every term is stored by term expansion.
 */
@@ -31,7 +31,7 @@ touch_to(D) :=> position_check(D) * force_to_s(D).
 control_skill(touch_to(_), force,
               [[l,s],[m,s]],
               [[s,s]],
-              [[l,l]]).
+              [[l,l],[s,l],[m,l],[s,m],[m,m]]).
 
 keep_to_leave(D) :=> force_to_s(D) * position_check(D).
 control_skill(keep_to_leave(_), force,
@@ -39,11 +39,11 @@ control_skill(keep_to_leave(_), force,
               [[s,l],[l,l],[m,l]],
               [[l,m],[s,m],[m,m]]).
 
-push_to(D) :=> position_check(D) * force_to_s(D).
+push_to(D) :=> position_check(D) * force_to_m(D).
 control_skill(push_to(_), force,
-              [[l,m],[s,m],[m,m]],
+              [[l,m],[s,m]],
               [[s,s],[m,s]],
-              [[l,l],[s,l],[m,l]]).
+              [[l,l],[s,l],[m,l],[m,m]]).
 
 % Adjustment: tried in this order in one failed direction of a stage
 % that spans several directions (paper Fig. 8, E-H).
@@ -59,7 +59,7 @@ skill_target(touch(D), D, work, contact).
 fit(D1, D2) :=> approach_to(D1) * keep_to_leave(D2) >> touch_to(D1) * keep_to_leave(D2).
 skill_goal(fit(D1, D2),
            [ [D2-success(keep_to_leave(D2))],
-             [D1-success(touch_to(D1)), D2-initial(keep_to_leave(D2))]
+             [D1-success(touch_to(D1))]
            ]).
 skill_target(fit(D1, _), D1, hole_edge, butting).
 skill_target(fit(_, D2), D2, work, pressing).

@@ -23,7 +23,14 @@ test(paper_sets) :-
     assertion(S == [[l,s],[s,s],[m,s]]),
     assertion(subset([[s,m],[m,m]], F)),
     control_skill_def(touch_to(d2), force, TI, TS, TF, prims(position_check, force_to_s)),
-    assertion(TI-TS-TF == [[l,s],[m,s]]-[[s,s]]-[[l,l]]).
+    assertion(TI-TS == [[l,s],[m,s]]-[[s,s]]),
+    assertion(subset([[l,l]], TF)).
+
+% touch_to's fail set beyond the paper's [l,l] (docs/verification.md): contact
+% past the landmark ([_,l]) or pushed back above it ([_,m]) ends the stage.
+test(touch_to_fails_off_the_landmark) :-
+    control_skill_def(touch_to(d2), force, _, _, TF, _),
+    assertion(TF == [[l,l],[s,l],[m,l],[s,m],[m,m]]).
 
 test(keep_to_leave_product_order) :-
     control_skill_def(keep_to_leave(d2), force, _, _, _, Prims),

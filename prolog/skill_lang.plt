@@ -79,7 +79,7 @@ test(product_of_two_forces_needs_declaration,
 test(plan_fit_goal) :-
     process_plan(fit(d1, d2), task(_, [skill(fit(d1,d2), Stages, Goal)])),
     length(Stages, 2),
-    assertion(Goal = [[d2-[[s,l],[l,l],[m,l]]], [d1-[[s,s]], d2-_]]).
+    assertion(Goal == [[d2-[[s,l],[l,l],[m,l]]], [d1-[[s,s]]]]).
 
 test(plan_default_goal) :-
     process_plan(touch(d2), task(_, [skill(_, _, Goal)])),

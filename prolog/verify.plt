@@ -191,27 +191,48 @@ test(contract_force_mode_keeps_the_side_reached) :-
     once(robot_motion(ideal, force, up, more, neg)),
     once(robot_motion(ideal, force, down, less, pos)).
 
-% The built-in skill base, pinned (docs/verification.md explains each).
+% The built-in skill base, pinned (docs/verification.md explains each):
+% the new automaton passes; the legacy one has one hole, through a mixed
+% msl state; legacy_direct (no msl once a state is known) passes.
 test(builtin_new_robot) :-
     vt_findings(new, robot, Pairs),
-    assertion(Pairs == [ insert(d2)-trap,
-                         fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
-                         fit(d1,d2)-trap ]).
+    assertion(Pairs == []).
 
 test(builtin_legacy_robot) :-
     vt_findings(legacy, robot, Pairs),
-    assertion(Pairs == [ insert(d2)-trap,
-                         fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
-                         fit(d1,d2)-trap ]).
+    assertion(Pairs == [fit(d1,d2)-concatenation]).
 
-% The insert trap is a standstill at [s,m]: the force held in the seating
-% range above the bottom (a jam); the Robot only servoes the force there.
-test(insert_trap_is_a_held_force_above_the_bottom) :-
+test(builtin_legacy_direct_robot) :-
+    vt_findings(legacy_direct, robot, Pairs),
+    assertion(Pairs == []).
+
+test(builtin_models_agree, [forall(member(V, [new, legacy]))]) :-
+    vt_findings(V, robot, Robot),
+    vt_findings(V, ideal, Ideal),
+    assertion(Robot == Ideal).
+
+% A force-mode control skill whose success needs the position to leave its
+% range while the force primitive only holds: nothing drives the position.
+test(held_force_does_not_drive_the_position) :-
+    tmp_file_stream(text, File, Out),
+    format(Out, "leave(D) :=> keep_to_leave(D).~n", []),
+    close(Out),
+    setup_call_cleanup(
+        consult(File),
+        verify([files([File])], Fs, _),
+        ( unload_file(File), delete_file(File) )),
+    findall(S-P-Script, member(finding(_, S, P, _, Script, _, _), Fs), Found),
+    assertion(Found = [leave(d2)-trap-[[d2-in(suit,suit)], [d2-in(suit,suit)]]]).
+
+% The old contract's findings (the first Robot: force hold servoed a force
+% outside the range back to the middle) were push_to(d2)-reachability and a
+% touch(d2) trap; the old sets had a jam at push_to [s,m]. Pinned gone:
+test(insert_jam_is_a_declared_failure) :-
+    control_skill_def(push_to(d2), force, _, _, Fail, prims(position_check, force_to_m)),
+    assertion(memberchk([m,m], Fail)),
     verify([variant(new)], Fs, _),
-    once(member(finding(insert(d2), _, trap, _, Script, LoopFrom, _), Fs)),
-    dry_run(insert(d2), new, Script, Trace),
-    nth1(LoopFrom, Trace, tick(_, _, _, States, _, _)),
-    assertion(States == [d2-[s,m]]).
+    assertion(\+ member(finding(_, insert(d2), _, _, _, _, _), Fs)),
+    assertion(\+ member(finding(_, push_to(d2), _, _, _, _, _), Fs)).
 
 test(legacy_hole_is_a_mixed_msl_state) :-
     verify([variant(legacy)], Fs, _),

@@ -35,15 +35,14 @@ control_skill(lower_to(_), position, [[l,m]], [[l,l]],
 sink(D) :=> lower_to(D).
 """
 
-#: (variant, skill, property, line) of every finding on the built-in base, model robot.
+#: (variant, skill, property, line) of every finding on the built-in base, model robot:
+#: the new automaton and legacy_direct pass, legacy has one hole (docs/verification.md).
 BUILTIN = {
-    ("new", "fit(d1,d2)", "concatenation", 59),
-    ("new", "fit(d1,d2)", "trap", 59),
-    ("new", "insert(d2)", "trap", 67),
     ("legacy", "fit(d1,d2)", "concatenation", 59),
-    ("legacy", "fit(d1,d2)", "trap", 59),
-    ("legacy", "insert(d2)", "trap", 67),
 }
+
+#: The stage-1 Final of that hole: d2 in a mixed msl state.
+LEGACY_HOLE = "[d1-[l,s],d2-[msl,s]]"
 
 
 def broken_file_text() -> str:
@@ -64,12 +63,18 @@ def check_json(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, dic
     return status, json.loads(out)
 
 
+def test_builtin_base_passes_with_the_new_automaton(capsys: pytest.CaptureFixture[str]) -> None:
+    status, report = check_json(capsys)
+    assert (status, report["exit"], report["ok"], report["findings"]) == (0, 0, True, [])
+    assert report["variants"] == ["new"] and report["model"] == "robot"
+    assert report["checked"] >= 16
+
+
 def test_builtin_base_every_variant_pinned(capsys: pytest.CaptureFixture[str]) -> None:
     status, report = check_json(capsys, "--variant", "all")
     assert status == 1 and report["exit"] == 1 and report["ok"] is False
-    assert report["variants"][:2] == ["new", "legacy"]
-    found = {(f["variant"], f["skill"], f["property"], f["line"]) for f in report["findings"]
-             if f["variant"] in ("new", "legacy")}
+    assert report["variants"] == ["new", "legacy", "legacy_direct"]
+    found = {(f["variant"], f["skill"], f["property"], f["line"]) for f in report["findings"]}
     assert found == BUILTIN
     for f in report["findings"]:
         assert {"skill", "property", "counterexample", "file", "line"} <= set(f)
@@ -79,39 +84,53 @@ def test_builtin_base_every_variant_pinned(capsys: pytest.CaptureFixture[str]) -
                 assert force in ("less", "suit", "more") and position in ("less", "suit", "more")
 
 
-def test_legacy_holes_go_through_mixed_msl_states(capsys: pytest.CaptureFixture[str]) -> None:
-    _, report = check_json(capsys, "--variant", "legacy")
-    holes = [f for f in report["findings"] if f["property"] == "concatenation"]
-    assert len(holes) == 2
-    assert all(re.search(r"\[msl,[msl]\]|\[[msl],msl\]", f["message"]) for f in holes)
-    assert all("d2-[msl,s]" in f["message"] for f in holes)
+def test_legacy_hole_goes_through_a_mixed_msl_state(capsys: pytest.CaptureFixture[str]) -> None:
+    status, report = check_json(capsys, "--variant", "legacy")
+    assert status == 1
+    [hole] = report["findings"]
+    assert hole["property"] == "concatenation" and hole["skill"] == "fit(d1,d2)"
+    assert LEGACY_HOLE in hole["message"]
+    assert hole["counterexample"] == [
+        {"d1": ["less", "less"], "d2": ["less", "suit"]},
+        {"d1": ["less", "suit"], "d2": ["less", "suit"]},
+        {"d1": ["less", "suit"], "d2": ["suit", "suit"]},
+    ]
 
 
-def test_old_contract_findings_are_gone(capsys: pytest.CaptureFixture[str]) -> None:
-    """With the Robot's contract (force hold keeps the side reached, up/down go past
-    the edge), the old model's push_to and touch findings are gone in both models."""
-    for argv in ((), ("--model", "ideal")):
-        _, report = check_json(capsys, *argv)
-        pairs = {(f["skill"], f["property"]) for f in report["findings"]}
-        assert ("touch(d2)", "trap") not in pairs
-        assert ("push_to(d2)", "reachability") not in pairs
-        assert ("insert(d2)", "trap") in pairs
+def test_both_models_agree_and_old_findings_are_gone(capsys: pytest.CaptureFixture[str]) -> None:
+    """With the Robot's contract (force up/down go past the edge, hold keeps the side
+    reached) the models agree; the old contract's touch and push_to findings are gone."""
+    _, robot = check_json(capsys, "--variant", "all")
+    _, ideal = check_json(capsys, "--variant", "all", "--model", "ideal")
+    key = [(f["variant"], f["skill"], f["property"], f["counterexample"]) for f in robot["findings"]]
+    assert key == [(f["variant"], f["skill"], f["property"], f["counterexample"])
+                   for f in ideal["findings"]]
+    pairs = {(f["skill"], f["property"]) for f in robot["findings"]}
+    assert not pairs & {("touch(d2)", "trap"), ("push_to(d2)", "reachability"),
+                        ("insert(d2)", "trap")}
 
 
-def test_insert_trap_is_a_held_force_above_the_bottom(capsys: pytest.CaptureFixture[str]) -> None:
-    _, report = check_json(capsys)
-    [trap] = [f for f in report["findings"] if f["skill"] == "insert(d2)"]
-    assert trap["property"] == "trap" and trap["loop_from"] == 2
-    assert trap["counterexample"] == [{"d2": ["suit", "more"]}, {"d2": ["suit", "more"]}]
+def test_held_force_does_not_drive_the_position(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """keep_to_leave alone: in force mode the Robot only holds the force, so nothing
+    takes the position out of its range, which its success needs: reported."""
+    path = tmp_path / "leave.pl"
+    path.write_text("leave(D) :=> keep_to_leave(D).\n")
+    status, report = check_json(capsys, str(path))
+    assert status == 1
+    [trap] = report["findings"]
+    assert (trap["skill"], trap["property"], trap["line"]) == ("leave(d2)", "trap", 1)
+    assert trap["counterexample"] == [{"d2": ["suit", "suit"]}, {"d2": ["suit", "suit"]}]
 
 
 def test_counterexamples_replay_in_the_dry_run(capsys: pytest.CaptureFixture[str]) -> None:
-    _, report = check_json(capsys)
+    _, report = check_json(capsys, "--variant", "legacy")
+    assert report["findings"]
     with Session() as session:
         for f in report["findings"]:
             trace = session.call(
                 "crs", "crs_dry_run_json",
-                [f["process"], "new", json.dumps(f["counterexample"])], 1)
+                [f["process"], "legacy", json.dumps(f["counterexample"])], 1)
             assert trace is not None
             result = json.loads(str(trace[0]))["result"]
             if f["property"] == "concatenation":
@@ -173,6 +192,9 @@ def test_a_sound_file_passes_and_session_check(tmp_path: Path,
 
 def test_cli_exit_status_and_one_json_object(tmp_path: Path) -> None:
     proc = crs("check", "--json")
+    assert proc.returncode == 0
+    assert json.loads(proc.stdout)["exit"] == 0
+    proc = crs("check", "--variant", "legacy", "--json")
     assert proc.returncode == 1
     assert json.loads(proc.stdout)["exit"] == 1
     missing = crs("check", str(tmp_path / "nope.pl"), "--json")
