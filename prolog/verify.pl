@@ -44,22 +44,27 @@ A direction's physical state is the pair of qualitative values
 (`less`, `suit`, `more`). One tick: the automaton's output at its state
 selects, through the Robot's contract (robot_motion/5), a motion along
 the direction (`neg` toward the obstacle on the -D side, `pos` away
-from it, `none`); the physics then keeps both values or changes one of
-them to a neighbouring value in the sense of the motion (`neg`: the
+from it, `none`, or `servo`: force mode regulating the force on its
+side of the range); the physics then keeps both values or changes one
+of them to a neighbouring value in the sense of the motion (`neg`: the
 position falls or the force rises; `pos`: the position rises or the
-force falls); the sensor reads the new values exactly. In a stage of
-several directions, the contact force of a still direction may also
+force falls; `servo`: the force falls, the obstacle giving way under
+it); the sensor reads the new values exactly. In a stage of several
+directions, the contact force of a still or servoing direction may also
 change to a neighbouring value either way: the tool moving along
 another direction makes a surface begin or end under it (the peg drops
 into the hole, the chamfer pushes it sideways); its position changes
-only by its own motion. Fairness: a motion kept is eventually followed by one of its
-effects, where one is possible; a disturbance of a still direction does
-not repeat forever.
+only by its own motion. Fairness: a motion kept is eventually followed
+by one of its effects, where one is possible; a disturbance (an
+obstacle giving way, a still direction's force changing) may happen but
+need not, and does not repeat forever.
 
 The model is a parameter (option `model(M)`): `robot` (default) is the
-contract of the current Robot process; `ideal` is a Robot whose force
-`up` and `down` do not stop at the range edge and whose `hold` keeps the
-force where it is. docs/verification.md writes both down.
+contract of the current Robot process (crs_py/robot.py, axis_speed:
+force-mode up and down go beyond_range_n past the range edge and stay
+there, hold keeps the side of the range reached); `ideal` is a Robot
+whose force `up` and `down` never stop past the range edge.
+docs/verification.md writes both down.
 */
 
 :- use_module(library(error)).
@@ -86,7 +91,8 @@ force where it is. docs/verification.md writes both down.
 %
 %   Motion `neg` is along -D (toward an obstacle on the -D side: the
 %   position falls, the contact force rises), `pos` along +D, `none` no
-%   motion.
+%   motion, `servo` force mode keeping the force on the side of the range
+%   where it is (no motion of its own; see phys_next/7).
 
 %!  robot_motion(?Model, ?Mode, ?Output, ?ForceValue, ?Motion) is nondet.
 %
@@ -202,7 +208,10 @@ node_motion(V, M, Pos, Force, Mode, A, F, Motion) :-
 %!  phys_next(+Motion, +Perturb, +F0, +P0, -F, -P, -Kind) is nondet.
 %
 %   The physical values after one tick under Motion (see the module
-%   header): at most one value changes, to a neighbour.
+%   header): at most one value changes, to a neighbour. Under `servo`
+%   the force may fall (the obstacle gives way under the held force) and,
+%   with Perturb, also rise; both are disturbances (`perturb`), which
+%   fairness never requires.
 
 phys_next(_, _, F, P, F, P, stay).
 phys_next(neg, _, F, P0, F, P, progress) :- higher(P, P0).
