@@ -44,22 +44,27 @@ A direction's physical state is the pair of qualitative values
 (`less`, `suit`, `more`). One tick: the automaton's output at its state
 selects, through the Robot's contract (robot_motion/5), a motion along
 the direction (`neg` toward the obstacle on the -D side, `pos` away
-from it, `none`); the physics then keeps both values or changes one of
-them to a neighbouring value in the sense of the motion (`neg`: the
+from it, `none`, or `servo`: force mode regulating the force on its
+side of the range); the physics then keeps both values or changes one
+of them to a neighbouring value in the sense of the motion (`neg`: the
 position falls or the force rises; `pos`: the position rises or the
-force falls); the sensor reads the new values exactly. In a stage of
-several directions, the contact force of a still direction may also
+force falls; `servo`: the force falls, the obstacle giving way under
+it); the sensor reads the new values exactly. In a stage of several
+directions, the contact force of a still or servoing direction may also
 change to a neighbouring value either way: the tool moving along
 another direction makes a surface begin or end under it (the peg drops
 into the hole, the chamfer pushes it sideways); its position changes
-only by its own motion. Fairness: a motion kept is eventually followed by one of its
-effects, where one is possible; a disturbance of a still direction does
-not repeat forever.
+only by its own motion. Fairness: a motion kept is eventually followed
+by one of its effects, where one is possible; a disturbance (an
+obstacle giving way, a still direction's force changing) may happen but
+need not, and does not repeat forever.
 
 The model is a parameter (option `model(M)`): `robot` (default) is the
-contract of the current Robot process; `ideal` is a Robot whose force
-`up` and `down` do not stop at the range edge and whose `hold` keeps the
-force where it is. docs/verification.md writes both down.
+contract of the current Robot process (crs_py/robot.py, axis_speed:
+force-mode up and down go beyond_range_n past the range edge and stay
+there, hold keeps the side of the range reached); `ideal` is a Robot
+whose force `up` and `down` never stop past the range edge.
+docs/verification.md writes both down.
 */
 
 :- use_module(library(error)).
@@ -86,7 +91,8 @@ force where it is. docs/verification.md writes both down.
 %
 %   Motion `neg` is along -D (toward an obstacle on the -D side: the
 %   position falls, the contact force rises), `pos` along +D, `none` no
-%   motion.
+%   motion, `servo` force mode keeping the force on the side of the range
+%   where it is (no motion of its own; see phys_next/7).
 
 %!  robot_motion(?Model, ?Mode, ?Output, ?ForceValue, ?Motion) is nondet.
 %
@@ -98,25 +104,30 @@ force where it is. docs/verification.md writes both down.
 robot_motion(robot, position, up,   _, pos).
 robot_motion(robot, position, down, _, neg).
 robot_motion(robot, position, hold, _, none).
-% force mode: up presses (moves along -D) until the force is above the
-% range, then stops; down eases off until below the range; hold servoes
-% the force back to the middle of the range.
+% force mode (Robot.axis_speed): up presses (moves along -D) until the
+% force is beyond_range_n above the range and stays there; down eases off
+% until beyond_range_n below the range (or off the contact) and stays
+% there; hold keeps the force on the side of the range it is on (inside:
+% servo to the middle; above: to hi + beyond; below: to lo - beyond, or
+% stay). Where the Robot only regulates the force (`servo`), the force
+% keeps its value unless the obstacle gives way under it (see phys_next/7).
 robot_motion(robot, force, up,   less, neg).
 robot_motion(robot, force, up,   suit, neg).
-robot_motion(robot, force, up,   more, none).
-robot_motion(robot, force, down, less, none).
+robot_motion(robot, force, up,   more, servo).
+robot_motion(robot, force, down, less, servo).
 robot_motion(robot, force, down, suit, pos).
 robot_motion(robot, force, down, more, pos).
-robot_motion(robot, force, hold, less, neg).
-robot_motion(robot, force, hold, suit, none).
-robot_motion(robot, force, hold, more, pos).
-% ideal: as robot in position mode; in force mode up and down keep
-% pressing or easing past the range edge and hold keeps the force.
+robot_motion(robot, force, hold, less, servo).
+robot_motion(robot, force, hold, suit, servo).
+robot_motion(robot, force, hold, more, servo).
+% ideal: as robot, but force-mode up and down never stop past the range
+% edge (they keep pressing or easing).
 robot_motion(ideal, position, Out, F, M) :-
     robot_motion(robot, position, Out, F, M).
 robot_motion(ideal, force, up,   F, neg) :- qvalue(F).
 robot_motion(ideal, force, down, F, pos) :- qvalue(F).
-robot_motion(ideal, force, hold, F, none) :- qvalue(F).
+robot_motion(ideal, force, hold, F, M) :-
+    robot_motion(robot, force, hold, F, M).
 
 %!  verify_model(?Model) is nondet.
 %
@@ -197,7 +208,10 @@ node_motion(V, M, Pos, Force, Mode, A, F, Motion) :-
 %!  phys_next(+Motion, +Perturb, +F0, +P0, -F, -P, -Kind) is nondet.
 %
 %   The physical values after one tick under Motion (see the module
-%   header): at most one value changes, to a neighbour.
+%   header): at most one value changes, to a neighbour. Under `servo`
+%   the force may fall (the obstacle gives way under the held force) and,
+%   with Perturb, also rise; both are disturbances (`perturb`), which
+%   fairness never requires.
 
 phys_next(_, _, F, P, F, P, stay).
 phys_next(neg, _, F, P0, F, P, progress) :- higher(P, P0).
@@ -205,6 +219,8 @@ phys_next(neg, _, F0, P, F, P, progress) :- higher(F0, F).
 phys_next(pos, _, F, P0, F, P, progress) :- higher(P0, P).
 phys_next(pos, _, F0, P, F, P, progress) :- higher(F, F0).
 phys_next(none, true, F0, P, F, P, perturb) :- neighbour(F0, F).
+phys_next(servo, _, F0, P, F, P, perturb) :- higher(F, F0).
+phys_next(servo, true, F0, P, F, P, perturb) :- higher(F0, F).
 
 %!  neighbour(?V0, ?V) is nondet.
 %

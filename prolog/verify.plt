@@ -178,29 +178,61 @@ test(contract_is_total_and_deterministic,
     findall(Mo, robot_motion(M, Mode, O, F, Mo), Ms),
     assertion(length(Ms, 1)).
 
-test(contract_force_up_stops_above_the_range) :-
-    once(robot_motion(robot, force, up, more, none)),
-    once(robot_motion(robot, force, hold, more, pos)),
-    once(robot_motion(ideal, force, hold, more, none)).
+% The contract of crs_py/robot.py (docs/skill-language.md): force-mode up
+% and down go beyond_range_n past the range edge and stay there; hold keeps
+% the side of the range reached (a servo, no motion of its own).
+test(contract_force_mode_keeps_the_side_reached) :-
+    once(robot_motion(robot, force, up, suit, neg)),
+    once(robot_motion(robot, force, up, more, servo)),
+    once(robot_motion(robot, force, down, suit, pos)),
+    once(robot_motion(robot, force, down, less, servo)),
+    forall(member(F, [less, suit, more]),
+           once(robot_motion(robot, force, hold, F, servo))),
+    once(robot_motion(ideal, force, up, more, neg)),
+    once(robot_motion(ideal, force, down, less, pos)).
 
-% The built-in skill base, pinned (docs/verification.md explains each).
+% The built-in skill base, pinned (docs/verification.md explains each):
+% the new automaton passes; the legacy one has one hole, through a mixed
+% msl state; legacy_direct (no msl once a state is known) passes.
 test(builtin_new_robot) :-
     vt_findings(new, robot, Pairs),
-    assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability, touch(d2)-trap,
-                         fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
-                         fit(d1,d2)-trap ]).
+    assertion(Pairs == []).
 
 test(builtin_legacy_robot) :-
     vt_findings(legacy, robot, Pairs),
-    assertion(Pairs == [ insert(d2)-trap, push_to(d2)-reachability,
-                         fit(d1,d2)-concatenation, fit(d1,d2)-concatenation,
-                         fit(d1,d2)-trap ]).
+    assertion(Pairs == [fit(d1,d2)-concatenation]).
 
-test(touch_trap_comes_from_the_hold_servo) :-
-    vt_findings(new, ideal, Pairs),
-    assertion(\+ memberchk(touch(d2)-trap, Pairs)),
-    vt_findings(new, robot, Pairs1),
-    assertion(memberchk(touch(d2)-trap, Pairs1)).
+test(builtin_legacy_direct_robot) :-
+    vt_findings(legacy_direct, robot, Pairs),
+    assertion(Pairs == []).
+
+test(builtin_models_agree, [forall(member(V, [new, legacy]))]) :-
+    vt_findings(V, robot, Robot),
+    vt_findings(V, ideal, Ideal),
+    assertion(Robot == Ideal).
+
+% A force-mode control skill whose success needs the position to leave its
+% range while the force primitive only holds: nothing drives the position.
+test(held_force_does_not_drive_the_position) :-
+    tmp_file_stream(text, File, Out),
+    format(Out, "leave(D) :=> keep_to_leave(D).~n", []),
+    close(Out),
+    setup_call_cleanup(
+        consult(File),
+        verify([files([File])], Fs, _),
+        ( unload_file(File), delete_file(File) )),
+    findall(S-P-Script, member(finding(_, S, P, _, Script, _, _), Fs), Found),
+    assertion(Found = [leave(d2)-trap-[[d2-in(suit,suit)], [d2-in(suit,suit)]]]).
+
+% The old contract's findings (the first Robot: force hold servoed a force
+% outside the range back to the middle) were push_to(d2)-reachability and a
+% touch(d2) trap; the old sets had a jam at push_to [s,m]. Pinned gone:
+test(insert_jam_is_a_declared_failure) :-
+    control_skill_def(push_to(d2), force, _, _, Fail, prims(position_check, force_to_m)),
+    assertion(memberchk([m,m], Fail)),
+    verify([variant(new)], Fs, _),
+    assertion(\+ member(finding(_, insert(d2), _, _, _, _, _), Fs)),
+    assertion(\+ member(finding(_, push_to(d2), _, _, _, _, _), Fs)).
 
 test(legacy_hole_is_a_mixed_msl_state) :-
     verify([variant(legacy)], Fs, _),
