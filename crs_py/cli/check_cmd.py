@@ -72,7 +72,7 @@ def run(args: argparse.Namespace) -> int:
         emit(args, {
             "ok": not findings, "variants": variants, "model": args.model,
             "checked": checked, "findings": findings, "exit": status,
-        }, indent=2)
+        })
     else:
         print(format_findings(findings, os.getcwd()), end="")
         verdict = "all properties hold" if not findings else f"{len(findings)} finding(s)"

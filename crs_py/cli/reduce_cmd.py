@@ -85,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
     with Session(args.files, trusted=args.trust) as session:
         tree = session.reduce(args.task)
     if args.json:
-        emit(args, tree, indent=2)
+        emit(args, tree)
     else:
         print(format_tree(tree, os.getcwd()), end="")
     return 0
