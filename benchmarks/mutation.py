@@ -33,6 +33,7 @@ import argparse
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -105,12 +106,11 @@ MUTATIONS: tuple[Mutation, ...] = (
              "variant=args.fsa, config=config,", "variant=\"new\", config=config,",
              ("tests/test_crs_run.py", "-k", "legacy"),
              "crs run --fsa is ignored (always the new automaton)"),
-    Mutation("exp-legacy-seeds", "experiment", "benchmarks/experiment.py",
-             "scenario = replace(base, seed=seed, fixture_rpy_deg=FIXTURES[fixture])",
-             "scenario = replace(base, seed=seed + VARIANTS.index(variant), "
-             "fixture_rpy_deg=FIXTURES[fixture])",
-             ("tests/test_experiment.py", "-k", "paired"),
-             "the legacy arm gets other seeds (draws) than the new arm"),
+    Mutation("exp-legacy-seeds", "experiment", "crs_py/experiment.py",
+             '[f"seed={self.seed}"]',
+             '[f"seed={self.seed + (self.arm.variant not in (None, \'new\'))}"]',
+             ("tests/test_experiment_run.py", "-k", "same_draws"),
+             "a legacy arm's trial runs on other seeds (draws) than the new arm's"),
     # ---- the six the first probe found caught
     Mutation("fsa-flip-new-s", "fsa", "prolog/fsa.pl",
              "row(new, s, msl, s, msl) :- !.", "row(new, s, msl, s, l) :- !.",
@@ -127,8 +127,8 @@ MUTATIONS: tuple[Mutation, ...] = (
              _plunit("executor"),
              "mode switch ignores the next stage's initial set"),
     Mutation("sensor-force-sign", "sensor", "crs_py/sensor.py",
-             "F_S = np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool)",
-             "F_S = -(np.asarray(raw, dtype=float) - self.gravity_wrench_S(X_BTool))",
+             "self._wrench_T([a - b for a, b in zip(w, bias)], X_BTool, X_TTool)",
+             "self._wrench_T([b - a for a, b in zip(w, bias)], X_BTool, X_TTool)",
              ("tests/test_sensor.py",),
              "the measured wrench has its sign inverted"),
     Mutation("sensor-more-less", "sensor", "crs_py/sensor.py",
@@ -196,7 +196,7 @@ MUTATIONS: tuple[Mutation, ...] = (
              ("tests/test_sensor.py", "tests/test_scripted.py", "-k", "dropout"),
              "the sensor tolerates one dropout more than max_dropout_ticks"),
     Mutation("robot-no-backoff", "robot", "crs_py/robot.py",
-             "back = F / magnitude * 0.5e-3", "back = -F / magnitude * 0.5e-3",
+             "self.p_cmd_T = self.p_cmd_T + n * back", "self.p_cmd_T = self.p_cmd_T - n * back",
              ("tests/test_robot.py", "-k", "spike"),
              "a force-limit stop pushes 0.5 mm further instead of backing off"),
     Mutation("robot-no-contact-cap", "robot", "crs_py/robot.py",
@@ -205,8 +205,8 @@ MUTATIONS: tuple[Mutation, ...] = (
              ("tests/test_robot.py", "-k", "caps"),
              "in contact the speed into the obstacle is capped ten times too high"),
     Mutation("robot-force-up", "robot", "crs_py/robot.py",
-             "            return -float(np.clip(self.admittance * err, slowest, fastest))",
-             "            return float(np.clip(self.admittance * err, slowest, fastest))",
+             "            return -min(max(self.admittance * (mid - force_n), slowest), fastest)",
+             "            return min(max(self.admittance * (mid - force_n), slowest), fastest)",
              ("tests/test_robot.py", "-k", "force_mode"),
              "force mode up moves away from the obstacle"),
     Mutation("sched-time-limit", "scheduler", "crs_py/scheduler.py",
@@ -227,19 +227,43 @@ MUTATIONS: tuple[Mutation, ...] = (
              _plunit("knowledge_base"),
              "the butting force is no longer lifted above sliding friction"),
     Mutation("sched-move-on-dropout", "scheduler", "crs_py/scheduler.py",
-             "hold=not reading.valid or status != \"running\")",
-             "hold=status != \"running\")",
+             "hold = not reading.valid or status != \"running\"",
+             "hold = status != \"running\"",
              ("tests/test_crs_run.py", "-k", "dropout"),
              "on a sensor dropout tick the robot keeps moving instead of holding"),
     Mutation("sched-peak-force", "scheduler", "crs_py/scheduler.py",
-             "self.peak_force_n = max(self.peak_force_n, reading.force_magnitude_n)",
-             "self.peak_force_n = reading.force_magnitude_n",
+             "if magnitude > self.peak_force_n:", "if magnitude > 0.0:",
              ("tests/test_crs_run.py", "-k", "demo"),
              "the reported peak force is the last reading, not the largest"),
-    Mutation("exp-wilson", "experiment", "benchmarks/experiment.py",
+    Mutation("exp-wilson", "experiment", "crs_py/experiment.py",
+             'method="wilson"', 'method="exact"',
+             ("tests/test_experiment_run.py", "-k", "wilson"),
+             "the success-rate interval is Clopper-Pearson's, not the documented Wilson"),
+    Mutation("exp-jobs-unpaired", "experiment", "crs_py/experiment.py",
+             "Job(arm, point, seed, spec.overrides, spec.time_limit_s)",
+             "Job(arm, point, seed + spec.arms.index(arm), spec.overrides, spec.time_limit_s)",
+             ("tests/test_experiment_run.py", "-k", "paired_and_seed_major"),
+             "each arm's trials get a shifted range of seeds (no longer paired)"),
+    Mutation("exp-discordant-pairs", "experiment", "crs_py/experiment.py",
+             'only_b = sum(1 for s in seeds if not by_arm[a][s]["success"] and by_arm[b][s]["success"])',
+             'only_b = sum(1 for s in seeds if not by_arm[a][s]["success"] '
+             'and not by_arm[b][s]["success"])',
+             ("tests/test_experiment_run.py", "-k", "summarise"),
+             "McNemar's discordant count only_b counts the pairs both arms failed"),
+    Mutation("exp-resume-reruns", "experiment", "crs_py/experiment.py",
+             "todo = [j for j in jobs if j.key not in records]", "todo = list(jobs)",
+             ("tests/test_experiment_run.py", "-k", "resumes"),
+             "a rerun repeats the trials already in results.jsonl"),
+    Mutation("exp-bench-legacy-seeds", "experiment", "benchmarks/experiment.py",
+             "scenario = replace(base, seed=seed, fixture_rpy_deg=FIXTURES[fixture])",
+             "scenario = replace(base, seed=seed + VARIANTS.index(variant), "
+             "fixture_rpy_deg=FIXTURES[fixture])",
+             ("tests/test_experiment.py", "-k", "paired"),
+             "benchmarks/experiment.py: the legacy arm gets other seeds (draws) than the new arm"),
+    Mutation("exp-bench-wilson", "experiment", "benchmarks/experiment.py",
              "z * z / (4 * n * n)", "z * z / (2 * n * n)",
              ("tests/test_experiment.py", "-k", "wilson"),
-             "the Wilson interval has the wrong width term"),
+             "benchmarks/experiment.py: the Wilson interval has the wrong width term"),
 )
 
 
@@ -382,6 +406,10 @@ def format_table(outcomes: Sequence[Outcome]) -> str:
     return "\n".join(lines)
 
 
+def _terminate(signum: int, frame: object) -> None:
+    raise KeyboardInterrupt(f"signal {signum}")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; returns the exit status."""
     parser = argparse.ArgumentParser(description=(__doc__ or "").split("\n\n")[0])
@@ -406,6 +434,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"mutation: error: --timeout must be > 0, got {args.timeout}", file=sys.stderr)
         return 2
     chosen = [known[i] for i in wanted] if wanted else list(MUTATIONS)
+    # A SIGTERM (kill PID) ends the run like Ctrl-C: the scratch copy is removed.
+    signal.signal(signal.SIGTERM, _terminate)
     if args.list:
         for m in chosen:
             print(f"{m.id:26s} {m.area:15s} {m.path:28s} {m.what}")

@@ -75,26 +75,24 @@ def test_bench_crs_json_keys_and_positive_numbers(argv: list[str]) -> None:
     assert report["clock"] == ("wall" if len(argv) == 1 else "cpu")
     for key in CRS_KEYS:
         assert report[key] > 0, key
-    # The parts and the share add up to the CRS tick; the ratio is the ratio of the ticks.
-    parts = report["sensor_us"] + report["command_us"] + report["advance_us"] + report["crs_share_us"]
-    assert abs(parts - report["crs_tick_us"]) < 0.5
-    assert abs(report["ratio_crs_to_scripted"]
-               - report["crs_tick_us"] / report["scripted_tick_us"]) < 1e-3
-    assert abs(report["ratio_crs_to_physics"]
-               - report["crs_tick_us"] / report["physics_tick_us"]) < 1e-3
-    assert abs(report["crs_share_to_physics"]
-               - report["crs_share_us"] / report["physics_tick_us"]) < 1e-3
-    # Simulated seconds per second of the loop: one 4 ms period per CRS tick.
-    assert abs(report["realtime_factor"] * report["crs_tick_us"] * 1e-6 - 1.0 / report["control_hz"]) < 1e-5
-    assert report["prolog_call_us"] < report["crs_share_us"]
-    # A difference of two noisy means (it may be negative over 12 ticks).
-    assert abs(report["crs_share_diff_us"]
-               - (report["crs_tick_us"] - report["scripted_tick_us"])) < 0.5
-    assert set(report["goals_met"]) == {"ratio_crs_to_scripted", "crs_share_us",
-                                        "ratio_crs_to_physics", "crs_share_to_physics"}
-    # All the timed ticks of both controllers lie inside the wall time of the process.
+    # Figures the bench does not derive from one another: the Prolog call is timed
+    # inside the CRS share, each part of a tick inside the tick, and all the timed
+    # ticks of both controllers inside the wall time of the process (the CPU time
+    # of one thread is no more than the wall time either).
+    assert report["prolog_call_us"] < report["crs_share_us"] < report["crs_tick_us"]
+    for part in ("sensor_us", "command_us", "advance_us"):
+        assert report[part] < report["crs_tick_us"], part
     timed_s = 12 * (report["crs_tick_us"] + report["scripted_tick_us"]) * 1e-6
     assert timed_s < wall_s
+    # The scenario's control rate (not the bench's), and the loop at least as fast
+    # as 12 control periods of simulated time in the wall time of the whole process.
+    assert report["control_hz"] == Scenario().control_hz
+    assert report["realtime_factor"] > 12 / report["control_hz"] / wall_s
+    # The goals are those docs/performance.md states.
+    assert report["goals"] == {"ratio_crs_to_scripted_max": 1.5, "crs_share_us_max": 100.0,
+                               "ratio_crs_to_physics_max": 1.5, "crs_share_to_physics_max": 0.1}
+    assert set(report["goals_met"]) == {"ratio_crs_to_scripted", "crs_share_us",
+                                        "ratio_crs_to_physics", "crs_share_to_physics"}
     # Each controller timed its 12 ticks, alternating, in runs of the same seed.
     for who in ("crs", "scripted"):
         runs = [r for r in report["runs"] if r["controller"] == who]

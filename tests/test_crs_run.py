@@ -69,7 +69,9 @@ def _states_in_trace(path: Path) -> set[str]:
     """Every control-skill state of every tick of a ``trace.jsonl``."""
     states: set[str] = set()
     for line in path.read_text(encoding="utf-8").splitlines():
-        states.update(json.loads(line)["states"].values())
+        record = json.loads(line)
+        if "end" not in record:  # the last line marks the trace complete
+            states.update(record["states"].values())
     return states
 
 
@@ -87,12 +89,22 @@ def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> lis
         "final.png", "plot.png", "run.gif", "scenario.toml", "summary.json", "trace.jsonl"]
     scenario = Scenario.from_file(str(out / "scenario.toml"))
     assert scenario.to_dict() == report["scenario"]
-    assert json.loads((out / "summary.json").read_text(encoding="utf-8")) == report
-    records = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
-    # One record per control tick, 1/control_hz apart, ending at the run's time.
+    # The summary is the run's report, plus the artefacts and the run id the trace ends with.
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    assert sorted(summary.pop("artefacts")) == sorted(p.name for p in out.iterdir())
+    *lines, last = (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()
+    records = [json.loads(ln) for ln in lines]
+    end = json.loads(last)["end"]
+    assert summary.pop("run_id") == end["run_id"] and end["ticks"] == len(records)
+    assert summary == {k: v for k, v in report.items() if k not in ("artefacts", "run_id")}
+    # One record per control tick, 1/control_hz apart, from the end of the tare at
+    # rest (the scheduler's tare_ticks, untraced) to the run's time.
     dt = 1.0 / scenario.control_hz
-    assert len(records) == round(report["sim_time_s"] / dt)
+    tare_s = SchedulerConfig().tare_ticks * dt
+    assert report["steps"][0]["t_start_s"] == pytest.approx(tare_s, abs=1e-6)
+    assert len(records) == round((report["sim_time_s"] - tare_s) / dt)
     times = [r["t_s"] for r in records]
+    assert times[0] == pytest.approx(tare_s + dt, abs=1e-6)
     assert all(b - a == pytest.approx(dt, abs=1e-6) for a, b in zip(times, times[1:]))
     assert times[-1] == pytest.approx(report["sim_time_s"], abs=1e-6)
     # Every tick's process is the step of the timeline that was running then.
@@ -123,7 +135,7 @@ def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
     proc = crs("run", "touch(d2)", "--fsa", "legacy", "--json", "--seed", "2", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     report = one_json(proc.stdout)
-    assert report["fsa"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
+    assert report["variant"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
     assert [(s["process"], s["final"]["text"]) for s in report["steps"]] == [
         ("approach_to(d2)", "[d2-[l,s]]"), ("touch_to(d2)", "[d2-[s,s]]")]
     _check_artefacts(out, report, LEGACY_STATES)
@@ -136,9 +148,10 @@ def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     proc = crs("run", "peg_in_hole", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "SUCCESS (inserted)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
+    assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout
+    assert f"artefacts in {out}/" in proc.stdout
     report = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    assert report["fsa"] == "new" and report["controller"] == "crs"
+    assert report["variant"] == "new" and report["controller"] == "crs"
     records = _check_artefacts(out, report, NEW_STATES)
     # The last tick is the one the task ended in (no process any more).
     assert [r["process"] for r in records[-2:]] == ["push_to(d2)", "none"]
@@ -203,9 +216,10 @@ def test_cli_json_contract() -> None:
     assert all(a["t_end_s"] == b["t_start_s"] for a, b in zip(steps, steps[1:]))
     # The task ends one control tick after its last stage did (the world steps once more).
     dt = 1.0 / report["scenario"]["control_hz"]  # type: ignore[index]
-    assert steps[0]["t_start_s"] == 0.0
+    # The first stage starts when the tare at rest (the scheduler's tare_ticks) is over.
+    assert steps[0]["t_start_s"] == pytest.approx(SchedulerConfig().tare_ticks * dt, abs=1e-6)
     assert report["sim_time_s"] - steps[-1]["t_end_s"] == pytest.approx(dt, abs=1e-6)
-    assert report["reason"]["text"] == "inserted" and report["fsa"] == "new"
+    assert report["reason"]["text"] == "inserted" and report["variant"] == "new"
 
 
 def test_cli_readable_output_has_tree_timeline_and_result() -> None:

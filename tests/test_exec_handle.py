@@ -137,13 +137,13 @@ def test_bad_inputs_name_the_parameter(session: Session, dirs: list[str], f: lis
 
 
 def test_apply_reply_rejects_unknown_sections() -> None:
-    with pytest.raises(Exception, match="unknown section"):
+    with pytest.raises(CrsError, match="unknown section 'z' in a reply of crs_exec_step"):
         apply_reply(None, [1, "running", "", "z", 1])
-    with pytest.raises(Exception, match="without its command"):
+    with pytest.raises(CrsError, match="an output for 'd2' without its command"):
         apply_reply(None, [1, "running", "", "o", 1, "d2", "up"])
-    with pytest.raises(Exception, match="malformed"):
+    with pytest.raises(CrsError, match="malformed reply of crs_exec_step at item 5"):
         apply_reply(None, [1, "running", "", "s", 2, "d2", 0])
-    with pytest.raises(Exception, match="bad reply head"):
+    with pytest.raises(CrsError, match=r"bad reply head from crs_exec_step: \['1', 'running', ''\]"):
         apply_reply(None, ["1", "running", ""])
 
 
