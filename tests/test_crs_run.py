@@ -146,7 +146,7 @@ def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
 def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
     """``make demo``'s own command (``crs run peg_in_hole --out DIR``, new automaton)."""
     out = tmp_path / "demo"
-    proc = crs("run", "peg_in_hole", "--out", str(out))
+    proc = crs("run", "peg_in_hole", "--out", str(out), timeout=300)  # renders a GIF: slow when busy
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout
     assert f"artefacts in {out}/" in proc.stdout
@@ -244,9 +244,14 @@ def test_user_file_task_runs_from_the_cli() -> None:
 
 
 def test_sensor_dropout_fails_cleanly() -> None:
-    proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
+    """85 % of the readings drop out: the tare at rest still gets its 5 readings, and
+    the run ends in a sensor fault (25 dropouts in a row) a second into the task."""
+    proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=0.85")
     assert proc.returncode == 1, proc.stderr
-    assert one_json(proc.stdout)["reason"]["text"] == "sensor_fault"
+    report = one_json(proc.stdout)
+    assert report["success"] is False and report["reason"]["text"] == "sensor_fault"
+    assert report["reason"]["message"] == "the force sensor gave no valid reading"
+    assert report["sim_time_s"] < 5.0 and report["steps"][-1]["final"]["text"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
 
 

@@ -46,6 +46,22 @@ def test_the_list_spans_every_area_with_unique_ids() -> None:
         assert (REPO / m.path).suffix in (".pl", ".py"), m.id
 
 
+#: The five bugs a first probe found surviving the suite (issue 15).
+FIRST_PROBE = ("exec-adjust-limit", "exec-resume-first", "sched-belief-only", "cli-fsa-ignored",
+               "exp-legacy-seeds")
+
+
+def test_every_snippet_is_in_the_code_once() -> None:
+    """A rewrite that removes (or duplicates) a mutation's snippet fails here, in the
+    suite, instead of silently leaving the mutation out of the score: re-target it."""
+    mut = _load()
+    ids = {m.id for m in mut.MUTATIONS}
+    assert set(FIRST_PROBE) <= ids
+    for m in mut.MUTATIONS:
+        count = (REPO / m.path).read_text(encoding="utf-8").count(m.snippet)
+        assert count == 1, f"{m.id}: snippet found {count} times in {m.path}"
+
+
 def test_a_missing_snippet_is_not_applicable(tmp_path: Path) -> None:
     """A snippet no longer in its file is reported, not applied and not scored."""
     mut = _load()
@@ -70,4 +86,4 @@ def test_the_documented_commands_run() -> None:
         else:
             assert "mutation score: 1/1 caught = 100.0%" in proc.stdout, proc.stdout
     # The checkout is left as it was: the mutant went into a scratch copy.
-    assert "z * z / (4 * n * n)" in (REPO / "benchmarks" / "experiment.py").read_text(encoding="utf-8")
+    assert 'method="wilson"' in (REPO / "crs_py" / "experiment.py").read_text(encoding="utf-8")

@@ -23,7 +23,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from crs_py.scenario import PARAMETERS, Scenario
+from crs_py.scenario import APPROACH_SIDES, NOISE_Z, PARAMETERS, STOP_FRACTION, Scenario
 from crs_py.session import Session
 
 KNOWN = ("m", "s", "l")
@@ -142,19 +142,23 @@ def scenarios(draw: st.DrawFn) -> Scenario:
     non_neg = st.floats(0.0, 1e3, **finite)
     vec = st.tuples(non_neg, non_neg, non_neg)
     control = draw(st.floats(1.0, 2000.0, **finite))
+    force_limit = draw(st.floats(0.1, 1e3, **finite))
+    # The noise band (NOISE_Z sigma on three axes) must stay under half the force guard.
+    noise_max = 0.5 * STOP_FRACTION * force_limit / (NOISE_Z * math.sqrt(3.0))
     return Scenario(
         clearance_mm=peg * draw(st.floats(0.001, 0.999, **finite)),
         peg_diameter_mm=peg,
         chamfer_mm=0.5 * peg * draw(st.floats(0.0, 0.999, **finite)),
         hole_depth_mm=draw(st.floats(0.1, 100.0, **finite)),
         pos_error_mm=draw(vec),
-        noise_n=draw(non_neg),
+        noise_n=noise_max * draw(st.floats(0.0, 0.999, **finite)),
         spike_rate=draw(st.floats(0.0, 1.0, **finite)),
-        dropout_rate=draw(st.floats(0.0, 1.0, **finite)),
+        dropout_rate=draw(st.floats(0.0, 1.0, exclude_max=True, **finite)),  # < 1: some readings
         pose_noise_mm=draw(non_neg),
         fixture_rpy_deg=draw(st.tuples(*[st.floats(-360.0, 360.0, **finite)] * 3)),
+        approach_side=draw(st.sampled_from(APPROACH_SIDES)),
         friction=draw(st.floats(0.0, 2.0, **finite)),
-        force_limit_n=draw(st.floats(0.1, 1e3, **finite)),
+        force_limit_n=force_limit,
         control_hz=control,
         physics_hz=control * draw(st.integers(1, 10)),
         seed=draw(st.integers(0, 2**32 - 1)),
@@ -175,9 +179,15 @@ def test_scenario_round_trips(sc: Scenario) -> None:
         json_path.write_text(json.dumps(sc.to_dict()), encoding="utf-8")
         assert Scenario.from_file(json_path) == sc
     assert Scenario.from_mapping(sc.to_dict()) == sc
-    pairs = [f"{k}=" + (",".join(repr(x) for x in v) if isinstance(v, list) else repr(v))
-             for k, v in sc.to_dict().items()]
+    def text(v: object) -> str:  # as typed after --set key=
+        if isinstance(v, list):
+            return ",".join(repr(x) for x in v)
+        return v if isinstance(v, str) else repr(v)
+
+    pairs = [f"{k}={text(v)}" for k, v in sc.to_dict().items()]
     assert Scenario.from_overrides(pairs) == sc
     assert set(sc.to_dict()) == set(PARAMETERS)
-    assert all(math.isfinite(float(x)) for v in sc.to_dict().values()
+    numbers = {k: v for k, v in sc.to_dict().items() if PARAMETERS[k].kind != "side"}
+    assert all(math.isfinite(float(x)) for v in numbers.values()
                for x in (v if isinstance(v, list) else [v]))
+    assert sc.to_dict()["approach_side"] in APPROACH_SIDES

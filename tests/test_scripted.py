@@ -70,9 +70,11 @@ def test_time_limit_and_sensor_dropouts_end_runs_with_a_reason() -> None:
     r = run_scripted(Scenario(seed=1), trace=False, time_limit_s=0.3)
     assert not r.success and r.reason == "timeout"
     assert r.sim_time_s == pytest.approx(0.3, abs=0.01)
-    # Every reading drops out: the Sensor raises SensorFault at its 25th
-    # consecutive dropout (max_dropout_ticks), after 24 control ticks.
-    sc = Scenario(seed=1, dropout_rate=1.0)
+    # Nearly every reading drops out (a rate of 1 is refused: no reading at all):
+    # seed 1 draws no reading in the first 25 ticks (at 0.999 that has a chance of
+    # 97.5 %), so the Sensor raises SensorFault at its 25th consecutive dropout
+    # (max_dropout_ticks), after 24 control ticks.
+    sc = Scenario(seed=1, dropout_rate=0.999)
     r = run_scripted(sc, trace=False)
     assert not r.success and r.reason == "sensor_fault"
     assert r.sim_time_s == pytest.approx(24 / sc.control_hz, abs=1e-9)

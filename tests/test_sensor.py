@@ -124,22 +124,30 @@ def test_dropout_is_flagged_then_faults() -> None:
 
 @pytest.mark.parametrize("rpy", [(0.0, 0.0, 0.0), (0.0, 90.0, 0.0)])
 def test_resting_on_part_a_reads_the_commanded_force_back(rpy: tuple[float, float, float]) -> None:
-    """Real world: press on the surface at 5 N (force mode); after settling the
-    Sensor reads 5 N within 10 %, and so does the world's ground-truth contact force."""
+    """Real world: press on the surface in force mode; after settling the Sensor
+    reads the force the robot's force-mode contract targets within 10 %, and so
+    does the world's ground-truth contact force. A hold that starts below its
+    range keeps that side: it settles at ``lo - beyond_range_n`` (4.5 - 1 N)."""
     sc = Scenario(seed=3, fixture_rpy_deg=rpy)
     cell = Cell(sc, start_p_TTool_T=(0.016, 0.0, 0.002))
     try:
         cmd = {"d2": {"mode": "force", "output": "hold", "speed": 0.005, "range": (4.5, 5.5)}}
-        readings = []
+        target_n = 4.5 - cell.robot.beyond
+        assert target_n == pytest.approx(3.5)  # the documented default beyond_range_n, 1 N
+        readings, truth = [], []
+        R_TW = np.linalg.inv(cell.world.X_WT_true)[:3, :3]
         for _ in range(500):
             r, _ = cell.tick(cmd)
             readings.append(r.F_Tool_T[2])
+            # Ground truth: the contact force on the shaft along T's z (it chatters
+            # from one physics step to the next, so it is compared as a mean).
+            truth.append(float((R_TW @ cell.world.last_contact.f_W)[2]))
         settled = float(np.mean(readings[-100:]))
-        assert settled == pytest.approx(5.0, rel=0.10)
-        # Ground truth: the contact force on the shaft along T's z.
-        f_T = np.linalg.inv(cell.world.X_WT_true)[:3, :3] @ cell.world.last_contact.f_W
-        assert f_T[2] == pytest.approx(5.0, rel=0.10)
-        assert readings[-1] == pytest.approx(f_T[2], abs=1.0)  # one reading: noise sigma 0.2 N
+        true_n = float(np.mean(truth[-100:]))
+        assert settled == pytest.approx(target_n, rel=0.10)
+        assert true_n == pytest.approx(target_n, rel=0.10)
+        # 100 readings of 0.2 N noise: their mean is the true mean within a few 0.02 N.
+        assert settled == pytest.approx(true_n, abs=0.15)
     finally:
         cell.close()
 
