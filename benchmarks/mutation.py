@@ -254,16 +254,11 @@ MUTATIONS: tuple[Mutation, ...] = (
              "todo = [j for j in jobs if j.key not in records]", "todo = list(jobs)",
              ("tests/test_experiment_run.py", "-k", "resumes"),
              "a rerun repeats the trials already in results.jsonl"),
-    Mutation("exp-bench-legacy-seeds", "experiment", "benchmarks/experiment.py",
-             "scenario = replace(base, seed=seed, fixture_rpy_deg=FIXTURES[fixture])",
-             "scenario = replace(base, seed=seed + VARIANTS.index(variant), "
-             "fixture_rpy_deg=FIXTURES[fixture])",
-             ("tests/test_experiment.py", "-k", "paired"),
-             "benchmarks/experiment.py: the legacy arm gets other seeds (draws) than the new arm"),
-    Mutation("exp-bench-wilson", "experiment", "benchmarks/experiment.py",
-             "z * z / (4 * n * n)", "z * z / (2 * n * n)",
-             ("tests/test_experiment.py", "-k", "wilson"),
-             "benchmarks/experiment.py: the Wilson interval has the wrong width term"),
+    Mutation("exp-bench-fixture-points", "experiment", "benchmarks/experiment.py",
+             'points = tuple(",".join(f"{v:g}" for v in FIXTURES[f]) for f in fixtures)',
+             'points = tuple(",".join(f"{v:g}" for v in FIXTURES["upright"]) for f in fixtures)',
+             ("tests/test_experiment.py", "-k", "spec_pairs"),
+             "benchmarks/experiment.py: every fixture asked for runs upright"),
 )
 
 
