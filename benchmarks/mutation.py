@@ -82,6 +82,7 @@ def _plunit(*names: str) -> tuple[str, ...]:
 
 #: The curated mutations. The first five are the ones a first probe found
 #: surviving the suite (issue 15); the next six the ones it found caught.
+#: tests/test_mutation.py checks that every snippet is in the code exactly once.
 MUTATIONS: tuple[Mutation, ...] = (
     # ---- the five survivors of the first probe
     Mutation("exec-adjust-limit", "executor", "prolog/executor.pl",
@@ -198,7 +199,7 @@ MUTATIONS: tuple[Mutation, ...] = (
     Mutation("robot-no-backoff", "robot", "crs_py/robot.py",
              "self.p_cmd_T = self.p_cmd_T + n * back", "self.p_cmd_T = self.p_cmd_T - n * back",
              ("tests/test_robot.py", "-k", "spike"),
-             "a force-limit stop pushes 0.5 mm further instead of backing off"),
+             "a force-limit stop moves on into the contact instead of backing off"),
     Mutation("robot-no-contact-cap", "robot", "crs_py/robot.py",
              "        if into <= self.contact_speed:\n            return v_T\n",
              "        if into <= 10 * self.contact_speed:\n            return v_T\n",
