@@ -145,7 +145,7 @@ def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
 def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
     """``make demo``'s own command (``crs run peg_in_hole --out DIR``, new automaton)."""
     out = tmp_path / "demo"
-    proc = crs("run", "peg_in_hole", "--out", str(out))
+    proc = crs("run", "peg_in_hole", "--out", str(out), timeout=300)  # renders a GIF: slow when busy
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
