@@ -8,14 +8,24 @@ with two integers in and, on most ticks, one integer out:
 * the qualitative inputs are packed into one integer (:func:`input_code`,
   the same packing as ``crs_input_code/4``), because every list cell and
   atom the bridge converts costs 1-3 us;
-* the reply is the tick number alone when only the tick changed, else one
+* the reply is the tick number alone for a quiet tick, else one
   flat list of atoms and numbers, ``[Tick, Status, Reason | Sections]``,
   whose tagged sections carry only what changed: ``w`` skill/phase/active,
   ``s`` states (integer codes, :data:`STATE_TEXTS`), ``c`` commands (with
   their numbers), ``o`` outputs alone, ``e`` events (kind, text and the
   texts of their arguments apart). The handle keeps the last
   :class:`TickInfo` and applies the changes to it; no Prolog term text is
-  parsed on the way.
+  parsed on the way;
+* most ticks cross no bridge at all: an integer reply means that the
+  executor is at a fixpoint for that input code (Prolog's ``quiet_tick/3``:
+  no state changes and every state stays on these inputs), so every later
+  tick with the same code is quiet again and gets the same reply but the
+  tick. The handle answers such ticks itself and counts them; the count
+  goes to Prolog with the next call (``crs_exec_step/5``, or
+  ``crs_exec_skip/3`` before :meth:`ExecHandle.info`), and Prolog checks
+  that the skipped tick is quiet before it advances its tick by the count.
+  Python skips only calls whose answer Prolog has said; the semantics stay
+  in Prolog.
 
 Measured costs and the alternatives that were tried are in
 ``docs/performance.md``. :class:`TickInfo` is what every call returns.
@@ -260,6 +270,14 @@ class ExecHandle:
         session: The Prolog session (skill base and user files loaded).
         task: The task as text, e.g. ``"peg_in_hole"``.
         variant: ``"new"`` or ``"legacy"`` automata.
+        skip_quiet: Answer the ticks that repeat the input code of a quiet
+            tick without a bridge call (see the module docstring); False
+            calls Prolog every tick. The TickInfo objects are the same either
+            way (``tests/test_exec_handle.py``, ``tests/test_crs_run.py``).
+
+    Attributes:
+        calls: Bridge calls of :meth:`tick` so far.
+        skipped: Ticks answered without a call so far.
 
     Raises:
         UnknownSkillError, ParameterError, PrologError: from ``crs_exec_start/3``.
@@ -271,8 +289,16 @@ class ExecHandle:
         ...     h.close()
     """
 
-    def __init__(self, session: Session, task: str, variant: str = "new") -> None:
+    def __init__(self, session: Session, task: str, variant: str = "new", *,
+                 skip_quiet: bool = True) -> None:
         self._session = session
+        self.skip_quiet = skip_quiet
+        #: The input code of the last quiet reply (-1: the last reply was not quiet).
+        self._quiet_code = -1
+        #: Ticks answered with that code since, not yet handed to Prolog.
+        self._pending = 0
+        self.calls = 0
+        self.skipped = 0
         try:
             out = session.call("crs", "crs_exec_open", [task, variant], 1)
         except PrologError as exc:
@@ -294,7 +320,12 @@ class ExecHandle:
         return self._id
 
     def info(self) -> TickInfo:
-        """The executor's current view (no step), all of it fetched from Prolog."""
+        """The executor's current view (no step), all of it fetched from Prolog.
+
+        The ticks answered without a call are handed to Prolog first
+        (``crs_exec_skip/3``), so its stored state is up to date.
+        """
+        self._sync()
         out = self._session.call("crs", "crs_exec_view", [self._id], 1)
         if out is None or not isinstance(out[0], list):
             raise CrsError("crs_exec_view failed")
@@ -304,8 +335,9 @@ class ExecHandle:
     def tick(self, dirs: Sequence[str], force_in: Sequence[str], pos_in: Sequence[str]) -> TickInfo:
         """Step every live automaton once with this tick's qualitative inputs.
 
-        One bridge call (``crs_exec_step/3``). A finished execution stays
-        as it is (its tick does not advance).
+        One bridge call (``crs_exec_step/3``), or none when the inputs
+        repeat those of a quiet tick (the module docstring). A finished
+        execution stays as it is (its tick does not advance).
 
         Args:
             dirs: The directions given, normally :attr:`TickInfo.active`.
@@ -318,18 +350,41 @@ class ExecHandle:
             PrologError: From the executor, e.g. ``existence_error(input, D)``
                 when a direction the stage steps is not given.
         """
-        out = self._session.call("crs", "crs_exec_step", [self._id, input_code(dirs, force_in, pos_in)], 1)
+        code = input_code(dirs, force_in, pos_in)
+        if code == self._quiet_code:
+            # Prolog said this code is a fixpoint: the reply is the next tick.
+            self._pending += 1
+            self.skipped += 1
+            info = _quiet(self._last, self._last.tick + 1)
+            self._last = info
+            return info
+        if self._pending:
+            args = [self._id, self._quiet_code, self._pending, code]
+            self._pending = 0
+        else:
+            args = [self._id, code]
+        self._quiet_code = -1
+        self.calls += 1
+        out = self._session.call("crs", "crs_exec_step", args, 1)
         if out is None:
             raise CrsError("crs_exec_step failed")
         reply = out[0]
         if type(reply) is int:
             info = _quiet(self._last, reply)
+            if self.skip_quiet:
+                self._quiet_code = code
         elif isinstance(reply, list):
             info = apply_reply(self._last, reply)
         else:
             raise CrsError(f"crs_exec_step returned {reply!r}")
         self._last = info
         return info
+
+    def _sync(self) -> None:
+        """Hand the ticks answered without a call to Prolog (``crs_exec_skip/3``)."""
+        if self._pending:
+            pending, self._pending = self._pending, 0
+            self._session.call("crs", "crs_exec_skip", [self._id, self._quiet_code, pending], 0)
 
     def close(self) -> None:
         """Forget the execution in Prolog; idempotent."""

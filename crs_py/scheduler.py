@@ -74,6 +74,10 @@ class SchedulerConfig:
         threshold_sigma: Every force level's lower bound is raised to at least
             this many noise standard deviations of the tare (keeping its
             width), so noise does not read as contact; 0 keeps the levels.
+        skip_quiet_ticks: A tick whose inputs repeat those of a quiet tick
+            (one Prolog said is a fixpoint for them) is answered without a
+            bridge call (:class:`~crs_py.exec_handle.ExecHandle`); False
+            calls Prolog every tick. The run is the same either way.
     """
 
     position_speed_m_s: Mapping[str, float] = field(
@@ -87,6 +91,7 @@ class SchedulerConfig:
     task_time_limit_s: float = 30.0
     tare_ticks: int = 50
     threshold_sigma: float = 4.0
+    skip_quiet_ticks: bool = True
 
 
 #: The knowledge base's force levels (``[lo, hi]`` in N each).
@@ -201,7 +206,8 @@ class Scheduler:
         self.session.reduce(task)  # bad input before anything happens in the cell
         levels = self._tare(task)
         try:
-            handle = ExecHandle(self.session, task, self.variant)
+            handle = ExecHandle(self.session, task, self.variant,
+                                skip_quiet=self.config.skip_quiet_ticks)
             try:
                 reason = self._loop(handle)
             finally:

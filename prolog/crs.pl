@@ -16,6 +16,8 @@
             crs_exec_stop/1,
             crs_exec_open/3,
             crs_exec_step/3,
+            crs_exec_step/5,
+            crs_exec_skip/3,
             crs_exec_view/2,
             crs_exec_close/1,
             crs_input_code/4,
@@ -846,12 +848,21 @@ status_parts(done(fail(R)), fail, RT) :-
     the JSON of crs_exec_tick/5 costs about 55 us. So:
 
       - Inputs are packed into one integer (crs_input_code/4).
-      - The reply is the tick number (an integer) when nothing but the
-        tick changed; else one flat list of atoms and numbers, in
+      - The reply is the tick number (an integer) for a quiet tick
+        (quiet_tick/3: no state changes and every state stays on these
+        inputs); else one flat list of atoms and numbers, in
         sections that carry only what changed (crs_exec_view/2 gives all
         of them). Nothing in it is term text that Python must parse:
         states are integer codes, commands carry their numbers, events
         come with their arguments' texts apart.
+      - An integer reply says more than "nothing changed": the
+        executor is at a fixpoint for this InputCode, so every later
+        tick with the same InputCode is quiet again, with the same
+        reply but the tick. The caller may therefore skip the calls of
+        such ticks and count them itself; it hands the count over with
+        the next call (crs_exec_step/5) or alone (crs_exec_skip/3),
+        and Prolog checks that the skipped tick is quiet before it
+        advances the tick by the count.
       - The execution state lives in a global variable (one per Id, of
         this thread) and is updated in place with nb_setarg/3 on the
         arguments that changed, so the skill's stages, goal and pending
@@ -901,9 +912,14 @@ crs_exec_open(TaskText, Variant, Id) :-
 %
 %   One control tick of execution Id. InputCode packs the qualitative
 %   inputs of the directions given (crs_input_code/4). Reply is the tick
-%   number (an integer) if only the tick changed, else the atom of
-%   sections described above. A finished execution stays as it is and
-%   the reply is its tick.
+%   number (an integer) for a quiet tick (quiet_tick/3), else the list
+%   of sections described above. An integer reply means that the
+%   execution is at a fixpoint for InputCode: until a tick with another
+%   code, every tick with InputCode is quiet and replies its tick
+%   number, so a caller may skip those calls (crs_exec_step/5,
+%   crs_exec_skip/3). A tick in which nothing changed but that was not
+%   quiet replies `[Tick, Status, Reason]`. A finished execution stays
+%   as it is and the reply is `[Tick, Status, Reason]` (no events).
 %
 %   @error existence_error(execution, Id)
 %   @error domain_error(input_code, InputCode)
@@ -918,6 +934,49 @@ crs_exec_step(Id, InputCode, Reply) :-
     ;   exec_tick(Exec0, Inputs, Exec, Commands, _),
         step_reply(Exec0, Exec, Commands, Reply),
         rt_update(Exec0, Exec)
+    ).
+
+%!  crs_exec_step(+Id, +QuietCode, +Skipped, +InputCode, -Reply) is det.
+%
+%   crs_exec_skip(Id, QuietCode, Skipped), then crs_exec_step(Id,
+%   InputCode, Reply): the tick after Skipped ticks that the caller did
+%   not send, in one call.
+%
+%   @error as crs_exec_skip/3 and crs_exec_step/3
+
+crs_exec_step(Id, QuietCode, Skipped, InputCode, Reply) :-
+    crs_exec_skip(Id, QuietCode, Skipped),
+    crs_exec_step(Id, InputCode, Reply).
+
+%!  crs_exec_skip(+Id, +QuietCode, +Skipped) is det.
+%
+%   Account for Skipped ticks of execution Id, each with the inputs
+%   QuietCode, that the caller did not send because crs_exec_step/3
+%   had replied to its last tick with QuietCode with an integer (a
+%   fixpoint for QuietCode). The first of them is done as a quiet tick
+%   (quiet_tick/3, which checks that it is one); the others are the same
+%   tick again (quiet_tick/3 leaves the state a fixpoint: the same
+%   phase, the same states in the same order, no tick events), so they
+%   advance the tick alone. The stored state is then what Skipped calls
+%   of crs_exec_step/3 with QuietCode leave (the plunit tests compare
+%   them). Skipped 0 does nothing.
+%
+%   @error type_error(nonneg, Skipped) unless Skipped is an integer >= 0
+%   @error existence_error(execution, Id)
+%   @error domain_error(quiet_input_code, QuietCode) if a tick with
+%          QuietCode is not quiet (the caller skipped ticks it must send)
+
+crs_exec_skip(Id, QuietCode, Skipped) :-
+    must_be(nonneg, Skipped),
+    (   Skipped =:= 0
+    ->  true
+    ;   rt_exec(Id, Exec),
+        decode_inputs(QuietCode, QuietCode, Inputs),
+        (   quiet_tick(Exec, Inputs, Tick1)
+        ->  Tick is Tick1 + Skipped - 1,
+            nb_setarg(5, Exec, Tick)
+        ;   domain_error(quiet_input_code, QuietCode)
+        )
     ).
 
 %!  quiet_tick(!Exec, +Inputs, -Tick) is semidet.
@@ -1176,14 +1235,15 @@ rt_patch_args([I|Is], Stored, New) :-
 
 %!  step_reply(+Exec0, +Exec, +Commands, -Reply) is det.
 %
-%   Reply is the tick number, or the list of what changed from Exec0 to
-%   Exec. Within one phase of one skill a command's mode and range stay,
+%   Reply is the list of what changed from Exec0 to Exec, only its head
+%   `[Tick, Status, Reason]` when nothing did (the integer reply is the
+%   quiet tick's, crs_exec_step/3). Within one phase of one skill a command's mode and range stay,
 %   so a change of state sends the outputs alone (section o); a new
 %   phase sends the commands whole.
 
 step_reply(Exec0, Exec, Commands, Reply) :-
     Exec0 = exec(_, _, _, Cur0, _, _, _, Status0),
-    Exec = exec(_, _, _, Cur, Tick, _, TEvs, Status),
+    Exec = exec(_, _, _, Cur, _, _, TEvs, Status),
     cur_view(Cur0, Where0, States0),
     cur_view(Cur, Where, States),       % sorted: exec_tick/5 re-orders them
     (   (   same_term(Exec0, Exec)          % finished: nothing happens
@@ -1192,7 +1252,7 @@ step_reply(Exec0, Exec, Commands, Reply) :-
             Where0 == Where,
             States0 == States
         )
-    ->  Reply = Tick
+    ->  head_fields(Exec, Reply, [])        % not an integer: not a quiet tick
     ;   head_fields(Exec, Reply, F1),
         (   Where0 == Where
         ->  (   States0 == States

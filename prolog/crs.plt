@@ -234,7 +234,7 @@ test(exec_step_reply_only_what_changed) :-
     assertion(H6 == [6, success, '']),
     assertion(S6 = [w-[none, none], s-[], c-[], e-[_|_]]),
     crs_exec_step(Id, C3, R7),
-    assertion(R7 == 6),
+    assertion(R7 == [6, success, '']),                % finished: not quiet
     crs_exec_close(Id),
     crs_exec_close(Id).
 
@@ -253,25 +253,58 @@ test(exec_step_state_equals_exec_tick,
                between(1, 20, Seed) ))]) :-
     % The quiet tick and the in-place update of the stored state give
     % what exec_tick/5 gives, term for term, on sticky random inputs.
+    % A second execution is driven as the Python handle drives it: a
+    % tick with the code of the last integer reply is not sent but
+    % counted, and handed over with the next call (crs_exec_step/5) or,
+    % now and then and at the end, alone (crs_exec_skip/3). Its replies
+    % are those of the first execution and its stored state is
+    % exec_tick/5's after every call.
     crs_exec_open(Task, V, Id),
+    crs_exec_open(Task, V, Id2),
     crs_parse_process(Task, T),
     exec_start(T, V, E0),
     setrand(rand(Seed, 11, 13)),
     numlist(1, 300, Ticks),
     nb_setval(crs_test_held, []),
-    foldl(step_both(Id), Ticks, E0, _),
-    crs_exec_close(Id).
+    nb_setval(crs_test_skip, q(-1, 0)),
+    foldl(step_both(Id, Id2), Ticks, E0, E),
+    nb_getval(crs_test_skip, q(QC, Skipped)),
+    crs_exec_skip(Id2, QC, Skipped),
+    crs:rt_exec(Id2, Stored2),
+    assertion(Stored2 =@= E),
+    crs_exec_close(Id),
+    crs_exec_close(Id2).
 
-step_both(Id, _, E0, E) :-
+step_both(Id, Id2, _, E0, E) :-
     exec_active(E0, Active),
     pairs_keys(Active, Ds),
     maplist(held_in, Ds, Inputs),
     maplist([D-in(F, P), D, F, P]>>true, Inputs, Ds, Fs, Ps),
     exec_tick(E0, Inputs, E, _, _),
     crs_input_code(Ds, Fs, Ps, Code),
-    crs_exec_step(Id, Code, _),
+    crs_exec_step(Id, Code, Reply),
     crs:rt_exec(Id, Stored),
-    assertion(Stored =@= E).
+    assertion(Stored =@= E),
+    nb_getval(crs_test_skip, q(QC, Skipped)),
+    (   Code =:= QC
+    ->  assertion(integer(Reply)),                  % the skipped tick is quiet
+        Skipped1 is Skipped + 1,
+        (   random(X), X < 0.05
+        ->  crs_exec_skip(Id2, QC, Skipped1),
+            crs:rt_exec(Id2, Stored2),
+            assertion(Stored2 =@= E),
+            nb_setval(crs_test_skip, q(QC, 0))
+        ;   nb_setval(crs_test_skip, q(QC, Skipped1))
+        )
+    ;   crs_exec_step(Id2, QC, Skipped, Code, Reply2),
+        assertion(Reply2 == Reply),
+        crs:rt_exec(Id2, Stored2),
+        assertion(Stored2 =@= E),
+        (   integer(Reply2)
+        ->  nb_setval(crs_test_skip, q(Code, 0))
+        ;   nb_setval(crs_test_skip, q(-1, 0))
+        )
+    ).
 
 held_in(D, D-In) :-
     nb_getval(crs_test_held, Held0),
@@ -284,6 +317,25 @@ held_in(D, D-In) :-
         ( selectchk(D-_, Held0, Held1) -> true ; Held1 = Held0 ),
         nb_setval(crs_test_held, [D-In|Held1])
     ).
+
+test(exec_skip_checks_the_tick_is_quiet) :-
+    crs_exec_open('touch(d2)', new, Id),
+    crs_input_code([d2], [less], [more], C),
+    crs_exec_skip(Id, C, 0),                             % nothing to do
+    catch(crs_exec_skip(Id, C, 3), E1, true),            % [msl,msl] is never quiet
+    assertion(E1 = error(domain_error(quiet_input_code, C), _)),
+    crs_exec_step(Id, C, R1),
+    assertion(is_list(R1)),
+    crs_exec_step(Id, C, 2),                             % [l,m] stays on C
+    crs_exec_skip(Id, C, 5),
+    crs_exec_step(Id, C, R8),
+    assertion(R8 == 8),
+    crs_input_code([d2], [less], [suit], C2),
+    crs_exec_step(Id, C, 4, C2, R13),
+    assertion(R13 = [13, running, ''|_]),
+    catch(crs_exec_skip(Id, C, -1), E2, true),
+    assertion(E2 = error(type_error(nonneg, -1), _)),
+    crs_exec_close(Id).
 
 test(exec_step_missing_direction, [error(existence_error(input, d2), _)]) :-
     crs_exec_open(peg_in_hole, new, Id),

@@ -58,6 +58,52 @@ def test_process_time_limit_ends_the_task_cleanly(session: Session) -> None:
     assert result.steps[-1].final == "timeout"
 
 
+def _counting_steps(session: Session, counts: dict[str, int]) -> Any:
+    """Make ``session.call`` count the calls per predicate name; returns the original."""
+    original = session.call
+
+    def call(module: str, name: str, args: Any = (), n_out: int = 0) -> Any:
+        counts[name] = counts.get(name, 0) + 1
+        return original(module, name, args, n_out)
+
+    session.call = call  # type: ignore[method-assign]
+    return original
+
+
+@pytest.mark.parametrize("fixture, seed, limits", [
+    ("tilted", 11, {}), ("upright", 1, {"fit": 0.3}),
+])
+def test_skipping_quiet_calls_changes_nothing(session: Session, fixture: str, seed: int,
+                                              limits: dict[str, float]) -> None:
+    """The same seeded run with and without skipping the quiet ticks' bridge calls:
+    the same trace tick for tick (exact floats, process and states), steps and
+    result, a stage time limit included; only the number of calls differs."""
+    scenario = Scenario(seed=seed, fixture_rpy_deg=FIXTURES[fixture])
+    runs = []
+    for skip in (False, True):
+        counts: dict[str, int] = {}
+        original = _counting_steps(session, counts)
+        try:
+            config = SchedulerConfig(skip_quiet_ticks=skip, time_limits_s=limits)
+            result = run_task(session, "peg_in_hole", scenario, config=config, trace=True)
+        finally:
+            session.call = original  # type: ignore[method-assign]
+        runs.append((result, counts))
+    (plain, plain_calls), (skipping, skip_calls) = runs
+    assert skipping.trace == plain.trace
+    assert skipping.steps == plain.steps
+    assert skipping.summary() == plain.summary()
+    # One call a tick (a tick the force guard holds for confirmation has none).
+    assert len(plain.trace) - 25 < plain_calls["crs_exec_step"] <= len(plain.trace)
+    assert len(plain.trace) > 400
+    # Most ticks repeat a quiet tick's inputs: a few dozen calls remain.
+    assert skip_calls["crs_exec_step"] < len(plain.trace) // 10
+    if limits:
+        assert skipping.reason == "timeout(fit(d1,d2))"  # the Python-counted limit is exact
+    else:
+        assert skipping.reason == "inserted"
+
+
 #: The states of a control skill's product in each variant: new collapses every
 #: pair with an msl to [msl,msl] (10 states); legacy is the plain product (16).
 KNOWN = ("m", "s", "l")

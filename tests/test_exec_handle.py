@@ -34,11 +34,17 @@ def _json_tick(session: Session, jid: int, dirs: list[str], f: list[str], p: lis
 @pytest.mark.parametrize("variant", ["new", "legacy"])
 @pytest.mark.parametrize("task", ["touch(d2)", "fit(d1,d2)", "peg_in_hole"])
 def test_same_views_as_the_json_api(session: Session, task: str, variant: str) -> None:
-    """Every tick's TickInfo equals the one decoded from crs_exec_tick/5's JSON."""
+    """Every tick's TickInfo equals the one decoded from crs_exec_tick/5's JSON.
+
+    The handle skips the bridge calls of ticks that repeat a quiet tick's
+    inputs (and hands them to Prolog with the next call, or before
+    ``info()``); the JSON API is called every tick.
+    """
     rng = random.Random(f"{task}-{variant}")
     seen: set[str] = set()
     changed_ticks = 0
     ticks = 0
+    skipped = 0
     for _run in range(100):
         handle = ExecHandle(session, task, variant)
         out = session.call("crs", "crs_exec_start", [task, variant], 1)
@@ -73,11 +79,14 @@ def test_same_views_as_the_json_api(session: Session, task: str, variant: str) -
                 seen.update(ev.split("(", 1)[0] for ev in info.events)
             # The view fetched whole agrees with the one kept by applying changes.
             assert handle.info() == info
+            assert handle.calls + handle.skipped == info.tick
+            skipped += handle.skipped
         finally:
             handle.close()
             session.call("crs", "crs_exec_stop", [jid], 0)
     print(task, variant, ticks, changed_ticks, sorted(seen))
     assert ticks > 150 and 0 < changed_ticks < ticks
+    assert 0 < skipped < ticks
     assert {"skill_start", "stage_start", "switch", "success", "fail", "done"} <= seen
     if task != "touch(d2)":
         assert {"adjust", "adjusted"} <= seen
@@ -93,6 +102,36 @@ def test_unchanged_ticks_share_the_dicts(session: Session) -> None:
         assert b.commands["d2"].output == "down"
     finally:
         handle.close()
+
+
+def test_skipped_ticks_reach_prolog(session: Session) -> None:
+    """A quiet tick's inputs again: no call, the same view; Prolog gets the count later."""
+    handle = ExecHandle(session, "touch(d2)")
+    try:
+        a = handle.tick(["d2"], ["less"], ["more"])      # [l,m]: a change, a list reply
+        b = handle.tick(["d2"], ["less"], ["more"])      # quiet: the code is a fixpoint
+        assert (handle.calls, handle.skipped) == (2, 0)
+        c = handle.tick(["d2"], ["less"], ["more"])
+        d = handle.tick(["d2"], ["less"], ["more"])
+        assert (handle.calls, handle.skipped) == (2, 2)
+        assert (a.tick, b.tick, c.tick, d.tick) == (1, 2, 3, 4)
+        assert d.states is b.states and d.commands is b.commands and d.events == ()
+        out = session.call("crs", "crs_exec_view", [handle.id], 1)
+        assert out is not None and isinstance(out[0], list) and out[0][0] == 2  # not handed over yet
+        assert handle.info().tick == 4                   # info() hands them over first
+        handle.tick(["d2"], ["less"], ["more"])
+        e = handle.tick(["d2"], ["less"], ["suit"])      # another code: one call with the count
+        assert (e.tick, e.states["d2"], handle.calls, handle.skipped) == (6, "[msl,msl]", 3, 3)
+        assert handle.info() == e
+    finally:
+        handle.close()
+    plain = ExecHandle(session, "touch(d2)", skip_quiet=False)
+    try:
+        for _ in range(4):
+            plain.tick(["d2"], ["less"], ["more"])
+        assert (plain.calls, plain.skipped) == (4, 0)
+    finally:
+        plain.close()
 
 
 def test_finished_execution_stays(session: Session) -> None:
