@@ -60,6 +60,18 @@ from crs_py.errors import ParameterError
 
 Vec = NDArray[np.float64]
 
+_SQRT3 = math.sqrt(3.0)
+
+
+def _norm(x: Vec) -> float:
+    """``float(np.linalg.norm(x))`` of a float vector, without its dispatch.
+
+    ``np.linalg.norm`` of a 1-D float array is ``sqrt(x.dot(x))``; the same
+    two operations give the same bits (the tick's numbers stay exactly those
+    of the general function) at a fifth of the cost.
+    """
+    return math.sqrt(x.dot(x))
+
 
 @dataclass(frozen=True)
 class GuardConfig:
@@ -186,7 +198,7 @@ class ForceGuard:
             return self._F_ref / self._f_ref
         anchor = self._history_anchor()
         came = np.zeros(3) if anchor is None else np.asarray(p_cmd_T, dtype=float) - anchor
-        moved = float(np.linalg.norm(came))
+        moved = _norm(came)
         return -came / moved if moved > 1e-9 else np.zeros(3)
 
     def backoff_distance_m(self) -> float:
@@ -198,7 +210,7 @@ class ForceGuard:
     @property
     def noise_band_n(self) -> float:
         """The force the noise may hide, N (``noise_z`` sigma per axis, as a magnitude)."""
-        return self.config.noise_z * self.sigma_n * math.sqrt(3.0)
+        return self.config.noise_z * self.sigma_n * _SQRT3
 
     def _contact_level(self) -> float:
         """Force magnitude above which a believed reading is a contact, N."""
@@ -246,15 +258,16 @@ class ForceGuard:
         # commanded motion can explain (within what the last prediction allowed)
         # is believed when the next reading agrees (a spike lasts one tick); one
         # it cannot explain, after ``confirm_ticks`` agreeing readings.
-        small = 2.0 * self.noise_band_n + cfg.jump_slack_n
-        jump = float(np.linalg.norm(F - self._F_ref))
+        small = 2.0 * (cfg.noise_z * self.sigma_n * _SQRT3) + cfg.jump_slack_n
+        jump = _norm(F - self._F_ref)
         if jump <= small:
-            self._refused.clear()
+            if self._refused:
+                self._refused.clear()
             self._accept(F)
             return True
-        moved = float(np.linalg.norm(np.asarray(p_cmd_T) - self._p_anchor))
+        moved = _norm(np.asarray(p_cmd_T) - self._p_anchor)
         explained = jump <= max(self._growth_bound, self.stiffness_n_m * moved) + small
-        if self._refused and float(np.linalg.norm(F - self._refused[-1])) > small:
+        if self._refused and _norm(F - self._refused[-1]) > small:
             self._refused.clear()
         self._refused.append(F)
         if len(self._refused) >= (cfg.confirm_ticks - 1 if explained else cfg.confirm_ticks):
@@ -265,13 +278,14 @@ class ForceGuard:
 
     def _accept(self, F: Vec) -> None:
         """Take F as the reference force, measured at the oldest kept command."""
-        anchor = self._history_anchor()
+        anchor = self._p_hist[0] if self._p_hist else None
         self._growth_bound = 0.0
-        was_touching = self._f_ref > self._contact_level()
+        level = max(self.contact_force_n, self.config.noise_z * self.sigma_n * _SQRT3)
+        was_touching = self._f_ref > level
         self._F_ref = F.copy()
-        self._f_ref = float(np.linalg.norm(F))
+        self._f_ref = _norm(F)
         self._p_anchor = anchor.copy() if anchor is not None else None
-        if self._f_ref <= self._contact_level():
+        if self._f_ref <= level:
             self._contact_anchor = None
         elif not was_touching and self._p_hist:
             # The first reading in contact already shows the impact of the motion
@@ -282,7 +296,8 @@ class ForceGuard:
     def _measure_stiffness(self, F: Vec, p: Vec | None) -> None:
         """Raise the stiffness when the force climbed faster than assumed on the way in."""
         if p is None or self._f_ref <= self.contact_force_n:
-            self._contact_hist.clear()
+            if self._contact_hist:
+                self._contact_hist.clear()
             return
         self._contact_hist.append((p.copy(), F.copy()))
         if len(self._contact_hist) < self._contact_hist.maxlen:  # type: ignore[operator]
@@ -290,7 +305,7 @@ class ForceGuard:
         p0, F0 = self._contact_hist[0]
         n = F / self._f_ref
         into = -float((p - p0) @ n)
-        rise = self._f_ref - float(np.linalg.norm(F0))
+        rise = self._f_ref - _norm(F0)
         if into > 2e-5 and rise > 4.0 * self.noise_band_n + self.config.jump_slack_n:
             k = min(rise / into, self.config.stiffness_max_n_m)
             if k > self.stiffness_n_m:
@@ -310,8 +325,9 @@ class ForceGuard:
         anchor = self._p_anchor if self._p_anchor is not None else p
         c = p - anchor  # committed since the reference reading
         u = v * self.dt_s  # this tick's step
-        base = self._f_ref + self.noise_band_n
-        in_contact = self._f_ref > self._contact_level()
+        band = cfg.noise_z * self.sigma_n * _SQRT3  # noise_band_n
+        base = self._f_ref + band
+        in_contact = self._f_ref > max(self.contact_force_n, band)
         if in_contact:
             n = self._F_ref / self._f_ref  # away from the obstacle
             c_n, u_n = float(c @ n), float(u @ n)
@@ -324,7 +340,7 @@ class ForceGuard:
             held = k * max(0.0, -c_n)
             normal_ok = base + push <= self.guard_n or (u_n > 0.0 and base <= self.guard_n)
             if not normal_ok or (push > held and base + push > self.guard_n):
-                predicted = base + push + k * float(np.linalg.norm(c_t + u_t))
+                predicted = base + push + k * _norm(c_t + u_t)
                 return GuardVerdict(
                     np.zeros(3), predicted,
                     f"predicted |F| {predicted:.1f} N > {self.guard_n:.1f} N "
@@ -340,7 +356,7 @@ class ForceGuard:
         # Sideways (or anywhere, in free space) an obstacle may be met: its
         # stiffness over the blind and new displacement plus the impact of the
         # speed, k (|c_t| + s |u_t|) + b s |v_t| <= budget (triangle bound).
-        ct, ut, vt = (float(np.linalg.norm(x)) for x in (c_t, u_t, v_t))
+        ct, ut, vt = _norm(c_t), _norm(u_t), _norm(v_t)
         # The impact coefficient was measured with the arm's lag in it: only
         # motion committed beyond the lag window (blind ticks) adds stiffness.
         ct = max(0.0, ct - cfg.lag_ticks * ut)
