@@ -271,6 +271,7 @@ class Robot:
         self.contact_force_n = float(contact_force_n)
         self.max_speed = float(max_speed_m_s)
         self.workspace_T = np.array(workspace_T, dtype=float)
+        self._workspace = tuple((float(lo), float(hi)) for lo, hi in self.workspace_T.tolist())
         X_TTool = frames.tool_in_T(library.read_tool_pose())
         self._R_TTool = X_TTool[:3, :3].copy()
         self.p_cmd_T = X_TTool[:3, 3].copy()
@@ -435,7 +436,7 @@ class Robot:
             )
         v = verdict.v_T
         p_new = self.p_cmd_T + v * dt
-        if any(not lo <= x <= hi for x, (lo, hi) in zip(p_new.tolist(), self.workspace_T.tolist())):
+        if any(not lo <= x <= hi for x, (lo, hi) in zip(p_new.tolist(), self._workspace)):
             self.stopped = "workspace"
             raise SafetyStop(
                 "workspace",

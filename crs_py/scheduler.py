@@ -354,6 +354,12 @@ class Scheduler:
             if name and kind not in live:
                 live[kind] = _Live(name, t_s, self._limit_for(kind, name))
 
+    @staticmethod
+    def _live_names(live: Mapping[str, _Live]) -> tuple[str | None, str | None]:
+        """The names of the live stage and skill, None for none."""
+        stage, skill = live.get("stage"), live.get("skill")
+        return (stage.name if stage is not None else None, skill.name if skill is not None else None)
+
     def _limit_for(self, kind: str, name: str) -> float:
         """The time limit of a process: the config's by full name or functor
         (``touch_to``), else the skill files' ``time_limit/2``, else the default."""
@@ -396,6 +402,9 @@ class Scheduler:
         live: dict[str, _Live] = {}
         info = handle.info()
         self._process_changes(info, cell.world.time_s, live)
+        # The names of the live stage and skill (None when none): a tick with
+        # no events and the same names has nothing to mirror.
+        phase, skill = self._live_names(live)
         commands = info.commands
         self._apply_ranges(commands)
         status = info.status
@@ -404,12 +413,16 @@ class Scheduler:
         # (the same dict while they do not change) or the hold change.
         cmds_of: tuple[Mapping[str, DirCommand], bool] | None = None
         robot_cmds: dict[str, dict[str, Any]] = {}
+        # The cell's processes and the handle's tick, looked up once for the loop.
+        world, read, screen = cell.world, cell.sensor.read, cell.robot.screen
+        command, advance, tick = cell.robot.command, cell.library.advance, handle.tick
+        record = self.trace_on or self.observer is not None
         try:
             while status == "running":
-                t_s = cell.world.time_s
+                t_s = world.time_s
                 self._check_time(t_s, live)
                 # A reading the force guard refuses (a spike) counts as a dropout.
-                reading = cell.robot.screen(cell.sensor.read())
+                reading = screen(read())
                 if reading.valid:
                     magnitude = reading.force_magnitude_n
                     if magnitude > self.peak_force_n:
@@ -418,19 +431,21 @@ class Scheduler:
                     q = reading.qualitative
                     f_in = [q[force_key[d]] for d in dirs]
                     p_in = [q[pos_key[d]] for d in dirs]
-                    info = handle.tick(dirs, f_in, p_in)
+                    info = tick(dirs, f_in, p_in)
                     if info.commands is not commands:
                         commands = info.commands
                         self._apply_ranges(commands)
                     status = info.status
-                    self._process_changes(info, cell.world.time_s, live)
+                    if info.events or info.phase != phase or info.skill != skill:
+                        self._process_changes(info, world.time_s, live)
+                        phase, skill = self._live_names(live)
                 hold = not reading.valid or status != "running"
                 if cmds_of is None or cmds_of[0] is not commands or cmds_of[1] != hold:
                     robot_cmds = self._robot_commands(commands, hold=hold)
                     cmds_of = (commands, hold)
-                cell.robot.command(robot_cmds, reading)
-                cell.library.advance()
-                if self.trace_on or self.observer is not None:
+                command(robot_cmds, reading)
+                advance()
+                if record:
                     self._record(reading, robot_cmds, info)
         except SafetyStop as exc:
             self._close_stage(live, "stopped")

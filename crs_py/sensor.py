@@ -274,7 +274,7 @@ class Sensor:
         """
         lib = self._lib
         X_BTool = lib.read_tool_pose()
-        if not np.all(np.isfinite(X_BTool)):
+        if not np.isfinite(X_BTool).all():
             raise SensorFault("tool pose reading is not finite")
         self._frames.update(X_BTool)
         X_TTool = self._frames.X_TTool
