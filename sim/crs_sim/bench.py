@@ -257,16 +257,20 @@ class _Enough(BaseException):
 
 
 class _Timed:
-    """A proxy of ``target`` whose method ``method`` adds its wall time to ``acc[0]``.
+    """A proxy of ``target`` whose methods ``methods`` add their time to ``acc[0]``.
 
+    ``methods`` is one name or several (all into the same accumulator).
     Every other attribute is the target's. Costs about 0.4 us a call.
     """
 
-    def __init__(self, target: Any, method: str, acc: list[float],
+    def __init__(self, target: Any, methods: str | tuple[str, ...], acc: list[float],
                  clock: Callable[[], float] = time.perf_counter) -> None:
         self._target = target
-        fn = getattr(target, method)
+        for method in (methods,) if isinstance(methods, str) else methods:
+            setattr(self, method, self._timed(getattr(target, method), acc, clock))
 
+    @staticmethod
+    def _timed(fn: Callable[..., Any], acc: list[float], clock: Callable[[], float]) -> Callable[..., Any]:
         def timed(*args: Any, **kwargs: Any) -> Any:
             t0 = clock()
             try:
@@ -274,7 +278,7 @@ class _Timed:
             finally:
                 acc[0] += clock() - t0
 
-        setattr(self, method, timed)
+        return timed
 
     def __getattr__(self, name: str) -> Any:
         return getattr(self._target, name)
@@ -365,10 +369,13 @@ class CrsBench:
         scripted_tick_us: Whole scripted baseline tick.
         physics_tick_us: Bare ``stepSimulation`` x steps per tick, in contact.
         sensor_us: Sensor read in the CRS loop.
-        command_us: Robot command (IK, motor targets) in the CRS loop.
+        command_us: The Robot process in the CRS loop: the force guard's screening
+            of the reading (:meth:`crs_py.robot.Robot.screen`) and the command
+            (guard, IK, motor targets).
         advance_us: Physics advance in the CRS loop.
-        prolog_call_us: The bridge call to ``crs_exec_step/3`` (Prolog and
-            the bridge's conversions), per tick.
+        prolog_call_us: The bridge calls (``crs_exec_step/3,5``: Prolog and
+            the bridge's conversions) per tick, every tick counted (those
+            that repeat a quiet tick's inputs make no call).
         runs: Every run, in order.
         clock: ``"wall"`` or ``"cpu"`` (:data:`CLOCKS`).
     """
@@ -553,7 +560,9 @@ def bench_crs(
     a change of the machine's load falls on both. The CRS loop is the real
     :class:`crs_py.scheduler.Scheduler` (``trace=False``) in a cell whose
     Sensor, Robot and robot library, and the session's ``call``, are timing
-    proxies (about 0.4 us a call each, in the CRS loop only). Bare physics
+    proxies (about 0.4 us a call each, in the CRS loop only); the Robot's
+    part is its ``screen`` (the force guard's look at the reading, which the
+    scripted loop's command does inside) and its ``command``. Bare physics
     is ``stepSimulation`` timed in the CRS cell where its last round stopped
     (in contact).
 
@@ -614,7 +623,10 @@ def bench_crs(
             cell = Cell(run_scenario, kb=facts)
             try:
                 cell.sensor = cast(Any, _Timed(cell.sensor, "read", accs["sensor"], now))
-                cell.robot = cast(Any, _Timed(cell.robot, "command", accs["command"], now))
+                # The Robot process: the force guard's screening of the
+                # reading and the command (the scripted loop screens inside
+                # its command).
+                cell.robot = cast(Any, _Timed(cell.robot, ("screen", "command"), accs["command"], now))
                 cell.library = cast(Any, _Timed(cell.library, "advance", accs["advance"], now))
                 timed_session = cast("Session", _Timed(session, "call", accs["prolog"], now))
                 sched = Scheduler(timed_session, cell, variant=variant, trace=False, observer=clock)
