@@ -186,6 +186,9 @@ class Scheduler:
         # The Sensor's keys of each direction, built once for the per-tick loop.
         self._force_key = {d: f"{d}/force" for d in DIRECTIONS}
         self._pos_key = {d: f"{d}/position" for d in DIRECTIONS}
+        # The last record and the dicts its commands and states were copied from.
+        self._last_rec: TickRecord | None = None
+        self._rec_src: tuple[object, object] = (None, None)
 
     # ----------------------------------------------------------------- run
 
@@ -486,9 +489,28 @@ class Scheduler:
     def _record(
         self, reading: SensorReading, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
     ) -> None:
-        rec = TickRecord.from_reading(
-            self.cell.world.time_s, reading, robot_cmds, info.phase, info.states
-        )
+        """The tick's :class:`TickRecord` to the trace and the observer.
+
+        As :meth:`TickRecord.from_reading`, but the copies of the robot
+        commands and of the states are made only when they change (the
+        scheduler's dicts are replaced, never changed, so the same object
+        means the same content): the records of consecutive ticks share them.
+        """
+        last = self._last_rec
+        if last is not None and robot_cmds is self._rec_src[0]:
+            cmds = last.commands
+        else:
+            cmds = {d: dict(c) for d, c in robot_cmds.items()}
+        if last is not None and info.states is self._rec_src[1]:
+            states = last.states
+        else:
+            states = dict(info.states)
+        self._rec_src = (robot_cmds, info.states)
+        px, py, pz = reading.p_TTool_T.tolist()
+        fx, fy, fz, tx, ty, tz = reading.F_Tool_T.tolist()
+        rec = TickRecord(self.cell.world.time_s, (px, py, pz), (fx, fy, fz, tx, ty, tz),
+                         dict(reading.qualitative), cmds, info.phase, states)
+        self._last_rec = rec
         if self.trace_on:
             self.records.append(rec)
         if self.observer is not None:

@@ -31,6 +31,10 @@ class TickRecord:
         commands: Per direction (``"d1"``...), ``{"mode", "output", "speed"}``.
         process: Name of the control skill (or controller phase) driving the tick.
         states: Per direction, the automaton state (e.g. ``"[l,s]"``), if any.
+
+    The scheduler's records of consecutive ticks share their ``commands``
+    and ``states`` dicts while those do not change; treat a record's dicts
+    as read-only.
     """
 
     t_s: float
