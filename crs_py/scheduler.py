@@ -75,6 +75,10 @@ class SchedulerConfig:
         threshold_sigma: Every force level's lower bound is raised to at least
             this many noise standard deviations of the tare (keeping its
             width), so noise does not read as contact; 0 keeps the levels.
+        skip_quiet_ticks: A tick whose inputs repeat those of a quiet tick
+            (one Prolog said is a fixpoint for them) is answered without a
+            bridge call (:class:`~crs_py.exec_handle.ExecHandle`); False
+            calls Prolog every tick. The run is the same either way.
     """
 
     position_speed_m_s: Mapping[str, float] = field(
@@ -88,6 +92,7 @@ class SchedulerConfig:
     task_time_limit_s: float = 30.0
     tare_ticks: int = 50
     threshold_sigma: float = 4.0
+    skip_quiet_ticks: bool = True
 
 
 #: The knowledge base's force levels (``[lo, hi]`` in N each).
@@ -182,6 +187,9 @@ class Scheduler:
         # The Sensor's keys of each direction, built once for the per-tick loop.
         self._force_key = {d: f"{d}/force" for d in DIRECTIONS}
         self._pos_key = {d: f"{d}/position" for d in DIRECTIONS}
+        # The last record and the dicts its commands and states were copied from.
+        self._last_rec: TickRecord | None = None
+        self._rec_src: tuple[object, object] = (None, None)
 
     # ----------------------------------------------------------------- run
 
@@ -209,7 +217,8 @@ class Scheduler:
             reason = "sensor_fault"
         else:
             try:
-                handle = ExecHandle(self.session, task, self.variant)
+                handle = ExecHandle(self.session, task, self.variant,
+                                    skip_quiet=self.config.skip_quiet_ticks)
                 try:
                     reason = self._loop(handle)
                 finally:
@@ -356,6 +365,12 @@ class Scheduler:
             if name and kind not in live:
                 live[kind] = _Live(name, t_s, self._limit_for(kind, name))
 
+    @staticmethod
+    def _live_names(live: Mapping[str, _Live]) -> tuple[str | None, str | None]:
+        """The names of the live stage and skill, None for none."""
+        stage, skill = live.get("stage"), live.get("skill")
+        return (stage.name if stage is not None else None, skill.name if skill is not None else None)
+
     def _limit_for(self, kind: str, name: str) -> float:
         """The time limit of a process: the config's by full name or functor
         (``touch_to``), else the skill files' ``time_limit/2``, else the default."""
@@ -398,6 +413,9 @@ class Scheduler:
         live: dict[str, _Live] = {}
         info = handle.info()
         self._process_changes(info, cell.world.time_s, live)
+        # The names of the live stage and skill (None when none): a tick with
+        # no events and the same names has nothing to mirror.
+        phase, skill = self._live_names(live)
         commands = info.commands
         self._apply_ranges(commands)
         status = info.status
@@ -406,12 +424,16 @@ class Scheduler:
         # (the same dict while they do not change) or the hold change.
         cmds_of: tuple[Mapping[str, DirCommand], bool] | None = None
         robot_cmds: dict[str, dict[str, Any]] = {}
+        # The cell's processes and the handle's tick, looked up once for the loop.
+        world, read, screen = cell.world, cell.sensor.read, cell.robot.screen
+        command, advance, tick = cell.robot.command, cell.library.advance, handle.tick
+        record = self.trace_on or self.observer is not None
         try:
             while status == "running":
-                t_s = cell.world.time_s
+                t_s = world.time_s
                 self._check_time(t_s, live)
                 # A reading the force guard refuses (a spike) counts as a dropout.
-                reading = cell.robot.screen(cell.sensor.read())
+                reading = screen(read())
                 if reading.valid:
                     magnitude = reading.force_magnitude_n
                     if magnitude > self.peak_force_n:
@@ -420,19 +442,21 @@ class Scheduler:
                     q = reading.qualitative
                     f_in = [q[force_key[d]] for d in dirs]
                     p_in = [q[pos_key[d]] for d in dirs]
-                    info = handle.tick(dirs, f_in, p_in)
+                    info = tick(dirs, f_in, p_in)
                     if info.commands is not commands:
                         commands = info.commands
                         self._apply_ranges(commands)
                     status = info.status
-                    self._process_changes(info, cell.world.time_s, live)
+                    if info.events or info.phase != phase or info.skill != skill:
+                        self._process_changes(info, world.time_s, live)
+                        phase, skill = self._live_names(live)
                 hold = not reading.valid or status != "running"
                 if cmds_of is None or cmds_of[0] is not commands or cmds_of[1] != hold:
                     robot_cmds = self._robot_commands(commands, hold=hold)
                     cmds_of = (commands, hold)
-                cell.robot.command(robot_cmds, reading)
-                cell.library.advance()
-                if self.trace_on or self.observer is not None:
+                command(robot_cmds, reading)
+                advance()
+                if record:
                     self._record(reading, robot_cmds, info)
         except SafetyStop as exc:
             self._close_stage(live, "stopped")
@@ -473,9 +497,28 @@ class Scheduler:
     def _record(
         self, reading: SensorReading, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
     ) -> None:
-        rec = TickRecord.from_reading(
-            self.cell.world.time_s, reading, robot_cmds, info.phase, info.states
-        )
+        """The tick's :class:`TickRecord` to the trace and the observer.
+
+        As :meth:`TickRecord.from_reading`, but the copies of the robot
+        commands and of the states are made only when they change (the
+        scheduler's dicts are replaced, never changed, so the same object
+        means the same content): the records of consecutive ticks share them.
+        """
+        last = self._last_rec
+        if last is not None and robot_cmds is self._rec_src[0]:
+            cmds = last.commands
+        else:
+            cmds = {d: dict(c) for d, c in robot_cmds.items()}
+        if last is not None and info.states is self._rec_src[1]:
+            states = last.states
+        else:
+            states = dict(info.states)
+        self._rec_src = (robot_cmds, info.states)
+        px, py, pz = reading.p_TTool_T.tolist()
+        fx, fy, fz, tx, ty, tz = reading.F_Tool_T.tolist()
+        rec = TickRecord(self.cell.world.time_s, (px, py, pz), (fx, fy, fz, tx, ty, tz),
+                         dict(reading.qualitative), cmds, info.phase, states)
+        self._last_rec = rec
         if self.trace_on:
             self.records.append(rec)
         if self.observer is not None:
