@@ -36,15 +36,17 @@ from crs_py.errors import (
     CrsError,
     InputError,
     ParameterError,
+    PrologError,
     SafetyStop,
     SensorFault,
+    SkillError,
     UnreachablePoseError,
 )
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
 from crs_py.outcome import Outcome
 from crs_py.sensor import SensorReading, Tare
-from crs_py.session import Session
+from crs_py.session import Session, skill_error_message
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
@@ -483,6 +485,8 @@ def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, flo
 
     Raises:
         UnknownSkillError, PrologError: The task does not reduce.
+        SkillError: A skill-definition error (a target with no range, unbound
+            variables: :func:`crs_py.session.skill_error_message`), nothing moved.
     """
     text = task.replace("\\", "\\\\").replace('"', '\\"')
     goal = (
@@ -491,7 +495,13 @@ def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, flo
         " member(stage(_, Ds), St), member(D-cs(_,_,force,_,_,_), Ds),"
         " knowledge_base:dir_range(S, D, _, range(_,_,Lo,Hi))), L0), sort(L0, L)"
     )
-    found = session.once(goal)
+    try:
+        found = session.once(goal)
+    except PrologError as exc:
+        message = skill_error_message(exc.term)
+        if message is None:
+            raise
+        raise SkillError(message) from None
     rows = found.get("L") if found else None
     out: list[tuple[str, float, float]] = []
     for row in rows if isinstance(rows, list) else []:

@@ -4,11 +4,13 @@ A rule set that reduces forever, a task whose targets do not exist
 (``touch(d1)``: the work landmark has no range along d1), a task head with
 unbound variables and a rule whose body leaves a variable unbound: each is
 refused by the real ``crs run`` before anything moves, with exit status 2 and
-one line that names the skill and its rule's file:line, never a raw Prolog term.
+one line that names the skill and its rule's file:line, never a raw Prolog term
+(with ``--json``, stdout holds the one error object of the JSON contract instead of a result).
 """
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 
 import pytest
@@ -49,4 +51,7 @@ def test_skill_that_cannot_run_exits_2_with_one_line(skill_file: Path, task: str
     for fragment in fragments:
         assert fragment in lines[0], lines[0]
     assert "error(" not in lines[0] and "_G" not in lines[0]  # no raw Prolog term
-    assert proc.stdout.strip() == ""  # nothing ran: no result
+    # Nothing ran, so no result: --json prints the one error object (crs_py/cli/jsonout.py).
+    out = json.loads(proc.stdout)
+    assert set(out) == {"error", "exit"} and out["exit"] == 2, out
+    assert out["error"]["type"] == "SkillError" and lines[0].endswith(out["error"]["message"]), out
