@@ -205,7 +205,12 @@ class ForceGuard:
         return max(self.contact_force_n, self.noise_band_n)
 
     def reset(self) -> None:
-        """Forget the reference reading (after a stop is cleared)."""
+        """Forget the reference reading and the commanded positions (after a stop is cleared).
+
+        The back-off of the stop is not blind motion toward an obstacle: the
+        next reading is the reference where the tool is then.
+        """
+        self._p_hist.clear()
         self._p_anchor = None
         self._contact_anchor = None
         self._f_ref = 0.0
