@@ -96,9 +96,11 @@ def test_reduce_example(tmp_path: Path) -> None:
 
 
 def test_dry_run_example(tmp_path: Path) -> None:
-    query = BLOCKS[3].split("\n%", 1)[0].strip()
-    assert query.startswith("?- dry_run(touch(d2), new,") and query.endswith("T).")
-    goal = query.removeprefix("?-").strip().rstrip(".")
+    # The block is a REPL transcript (tests/test_docs.py compares its printed ticks);
+    # here the dry_run call it prints from is checked tick by tick.
+    found = re.search(r"dry_run\(touch\(d2\), new,.*?\]\], T\)", BLOCKS[3], flags=re.S)
+    assert found is not None, BLOCKS[3]
+    goal = found.group(0)
     checks = (
         f"{goal}, last(T, result(success)), "
         "member(tick(1, _, _, [d2-[l,m]], [d2-cmd(position, down, _)], _), T), "

@@ -56,7 +56,9 @@ def test_crs_run_exits_2_naming_the_unreachable_landmark(tmp_path: Path) -> None
     assert proc.returncode == 2, proc.stderr
     lines = [ln for ln in proc.stderr.splitlines() if ln and not ln.startswith("pybullet build time")]
     assert len(lines) == 1 and "landmark approach is unreachable: tool at [14.1, 0.0, 960.0] mm" in lines[0]
-    assert proc.stdout.strip() == ""
+    out = json.loads(proc.stdout)  # nothing moved: the one error object of the --json contract
+    assert out["exit"] == 2 and out["error"]["type"] == "UnreachableTaskError", out
+    assert "landmark approach is unreachable" in out["error"]["message"]
 
 
 def test_pitch_25_that_failed_on_two_seeds_of_three_succeeds() -> None:
