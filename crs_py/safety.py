@@ -227,7 +227,6 @@ class ForceGuard:
         self._contact_anchor = None
         self._f_ref = 0.0
         self._growth_bound = 0.0
-        self._p_hist.clear()  # the motion before the stop (and its back-off) is not blind motion now
         self._refused.clear()
         self._contact_hist.clear()
 
