@@ -73,7 +73,54 @@ CASES: list[tuple[list[str], int, Check]] = [
     (["check", "no_such_file.pl", "--json"], 2, lambda o: "no_such_file" in o["error"]["message"]),
     (["bench", "--set", "bogus=1", "--json"], 2, lambda o: "bogus" in o["error"]["message"]),
     (["bench", "--ticks", "x", "--json"], 2, lambda o: o["error"]["type"] == "usage"),
+    (["bench", "sim", "--ticks", "0", "--json"], 2, lambda o: "--ticks" in o["error"]["message"]),
+    # (crs bench crs's success object: tests/test_bench.py, it runs a task to its fit phase.)
+    (["bench", "crs", "--ticks", "0", "--json"], 2, lambda o: "--ticks" in o["error"]["message"]),
+    (["list", "--kind", "task", "--json"], 0,
+     lambda o: [e["name"] for e in o["entries"]] == ["peg_in_hole"]),
+    (["list", "TALKY", "--json"], 2,  # safe loading refuses its directive
+     lambda o: "refused directive" in o["error"]["message"]),
+    (["list", "no_such_file.pl", "--json"], 2, lambda o: "no_such_file" in o["error"]["message"]),
+    (["list", "--kind", "bogus", "--json"], 2,
+     lambda o: o["error"]["type"] == "usage" and "bogus" in o["error"]["message"]),
+    (["experiment", "--arms", "crs:new:touch(d2)", "--trials", "1", "--workers", "1", "--quiet",
+      "--json"], 0, lambda o: o["arms"]["crs:new:touch(d2)"]["trials"] == 1),
+    (["experiment", "--trials", "0", "--quiet", "--json"], 2,
+     lambda o: "--trials" in o["error"]["message"]),
+    (["experiment", "--arms", "crs:newer", "--quiet", "--json"], 2,
+     lambda o: "newer" in o["error"]["message"]),
+    (["replay", "--json"], 2, lambda o: o["error"]["type"] == "usage"),  # no --json: still one
 ]
+
+
+def _json_commands() -> set[str]:
+    """Every (sub)command of ``crs`` that has a ``--json`` option, as ``"fsa stats"``."""
+    import argparse
+
+    found: set[str] = set()
+
+    def walk(parser: argparse.ArgumentParser, path: str) -> None:
+        if "--json" in parser._option_string_actions:
+            found.add(path)
+        for action in parser._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    walk(sub, f"{path} {name}".strip())
+
+    walk(cli.build_parser(), "")
+    return found
+
+
+def test_every_command_with_json_is_walked() -> None:
+    """A new command with ``--json`` needs its cases here (success and bad input at least)."""
+    commands = _json_commands()
+    assert {"run", "list", "reduce", "fsa stats", "check", "bench", "experiment"} <= commands
+    for command in commands:
+        words = command.split()
+        walked = [argv for argv, _, _ in CASES if argv[:len(words)] == words]
+        assert walked, f"crs {command} --json has no case in CASES"
+        statuses = {status for argv, status, _ in CASES if argv[:len(words)] == words}
+        assert 2 in statuses, f"crs {command} --json: no bad-input case"
 
 
 @pytest.mark.parametrize("argv,status,check", CASES, ids=[" ".join(c[0])[:60] for c in CASES])
@@ -91,7 +138,7 @@ def test_every_exit_path_prints_one_object(argv: list[str], status: int, check: 
     assert check(obj), obj
     if "error" in obj:
         assert obj["exit"] == status
-    if any(a.endswith("talky.pl") for a in argv):
+    if "--trust" in argv and any(a.endswith("talky.pl") for a in argv):
         assert "hello_from_a_directive" in err and "more text" in err  # moved, not lost
 
 

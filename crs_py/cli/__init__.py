@@ -122,7 +122,9 @@ def _dispatch(argv: list[str], channel: JsonChannel) -> tuple[int, dict[str, obj
             sys.stderr.write(text)
             return 0, {"help": text, "exit": 0}
         lines = [ln for ln in text.strip().splitlines() if ln.strip()]
-        message = lines[-1] if lines else "bad command line"
+        # The parser's "PROG: error: ..." line (a "(see PROG --help)" hint follows it).
+        errors = [ln for ln in lines if ": error: " in ln]
+        message = errors[-1] if errors else lines[-1] if lines else "bad command line"
         return code, error_object("usage", message, code)
     args.json_channel = channel
     try:

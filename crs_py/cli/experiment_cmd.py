@@ -14,11 +14,11 @@ experiment ran (its figures are the result), 2 for bad input.
 from __future__ import annotations
 
 import argparse
-import json
 from pathlib import Path
 from typing import Any
 
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli.jsonout import emit
 from crs_py.errors import InputError
 
 #: The default arms: the new automaton, the paper-literal legacy one, the scripted baseline.
@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         write_report(report, args.out)
     if args.json:
-        print(json.dumps(report, sort_keys=True))
+        emit(args, report, sort_keys=True)
     else:
         print(format_report(report))
     return 0

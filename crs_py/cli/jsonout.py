@@ -46,12 +46,10 @@ class JsonChannel:
         if not self.enabled:
             return self
         sys.stdout.flush()
-        try:
-            on_fd1 = sys.stdout.fileno() == 1
-        except (AttributeError, OSError, ValueError):
-            on_fd1 = False
+        on_fd1 = _writes_to_fd1(sys.stdout)
         # When Python's stdout is not file descriptor 1 (a host or a test replaced
-        # it), the object goes to that stream and only Python-level text moves.
+        # it with a stream of its own), the object goes to that stream and only
+        # Python-level text moves.
         self._saved_fd = None
         if on_fd1:
             try:
@@ -63,15 +61,20 @@ class JsonChannel:
         sys.stdout = sys.stderr
         return self
 
-    def emit(self, obj: Any, indent: int | None = None) -> None:
+    def emit(self, obj: Any, indent: int | None = None, sort_keys: bool = False) -> None:
         """Write the one JSON object to the real stdout (a second call is a bug).
+
+        Args:
+            obj: The object (anything :func:`json.dumps` takes).
+            indent: ``json.dumps``'s indent.
+            sort_keys: ``json.dumps``'s sort_keys.
 
         Raises:
             RuntimeError: An object was already written.
         """
         if self.emitted:
             raise RuntimeError("--json: a command emitted a second JSON object")
-        text = json.dumps(obj, indent=indent) + "\n"
+        text = json.dumps(obj, indent=indent, sort_keys=sort_keys) + "\n"
         self.emitted = True
         blocked = hasattr(signal, "pthread_sigmask")
         if blocked:  # the object is written whole or not at all: no SIGINT in between
@@ -114,19 +117,43 @@ class JsonChannel:
         self.close()
 
 
+def _writes_to_fd1(stream: TextIO) -> bool:
+    """Whether ``stream`` writes to what file descriptor 1 is open on.
+
+    Its descriptor is 1, or another descriptor on the same open file (a
+    capture that duplicated its file onto fd 1, as pytest's ``capfd`` does).
+    """
+    try:
+        fd = stream.fileno()
+    except (AttributeError, OSError, ValueError):
+        return False
+    if fd == 1:
+        return True
+    try:
+        mine, one = os.fstat(fd), os.fstat(1)
+    except OSError:
+        return False
+    return (mine.st_dev, mine.st_ino) == (one.st_dev, one.st_ino)
+
+
 def error_object(kind: str, message: str, status: int) -> dict[str, Any]:
     """The object of a command that ended without a result: ``{"error": {...}, "exit": N}``."""
     return {"error": {"type": kind, "message": message}, "exit": status}
 
 
-def emit(args: argparse.Namespace, obj: Any, indent: int | None = None) -> None:
-    """Print the command's one JSON object (through the channel :func:`crs_py.cli.main` opened)."""
+def emit(args: argparse.Namespace, obj: Any, indent: int | None = None,
+         sort_keys: bool = False) -> None:
+    """Print the command's one JSON object (through the channel :func:`crs_py.cli.main` opened).
+
+    Every command with ``--json`` prints its object through this, never with
+    ``print``: inside the channel ``sys.stdout`` is stderr.
+    """
     channel = getattr(args, "json_channel", None)
     if channel is None:
-        print(json.dumps(obj, indent=indent))
+        print(json.dumps(obj, indent=indent, sort_keys=sort_keys))
         sys.stdout.flush()
     else:
-        channel.emit(obj, indent)
+        channel.emit(obj, indent, sort_keys)
 
 
 def wants_json(argv: list[str]) -> bool:

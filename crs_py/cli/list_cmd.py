@@ -10,13 +10,13 @@ prints one JSON object ``{"entries": [{name, kind, head, body, file, line}]}``.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 from pathlib import Path
 from typing import Any
 
 from crs_py.catalog import KINDS, Entry
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli.jsonout import emit
 from crs_py.session import Session
 
 
@@ -54,7 +54,7 @@ def run(args: argparse.Namespace) -> int:
     if args.kind:
         entries = [e for e in entries if e.kind == args.kind]
     if args.json:
-        print(json.dumps({"entries": [e.to_dict() for e in entries]}))
+        emit(args, {"entries": [e.to_dict() for e in entries]})
     else:
         print(format_entries(entries, os.getcwd()), end="")
     return 0
