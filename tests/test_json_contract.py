@@ -169,11 +169,15 @@ def _start(*args: str) -> subprocess.Popen[str]:
 
 
 def _wait_started(proc: subprocess.Popen[str]) -> None:
-    """Until the child is inside the command: it has imported the simulator (or ended)."""
+    """Until the child is inside the task: its first stage line on stderr (or it ended).
+
+    (Not stderr is not a terminal, so ``crs run`` prints one line per stage there,
+    ``[   0.204 s sim    7.1 s wall] touch(d2) > approach_to(d2) ...``.)
+    """
     assert proc.stderr is not None
     while True:
         line = proc.stderr.readline()
-        if not line or "pybullet" in line:
+        if not line or " s wall] " in line:
             return
 
 
@@ -216,9 +220,11 @@ def _assert_not_a_false_complete_run(folder: Path) -> bool:
 def test_killed_out_runs_never_leave_a_run_that_reads_complete(tmp_path: Path) -> None:
     folder = tmp_path / "out"
     rng = random.Random(9)
+    interrupted = 0
     for sig in (signal.SIGINT, signal.SIGKILL, signal.SIGKILL):
         proc = _start("run", "touch(d2)", "--out", str(folder), "--force", "--json")
         _wait_started(proc)
+        assert proc.poll() is None, "the run ended before its first stage line was read"
         time.sleep(rng.uniform(0.0, 4.0))
         proc.send_signal(sig)
         out, _ = proc.communicate(timeout=60)
@@ -226,9 +232,11 @@ def test_killed_out_runs_never_leave_a_run_that_reads_complete(tmp_path: Path) -
         if proc.returncode == 0:  # it finished before the signal: then it is a complete run
             assert complete
         else:
+            interrupted += 1
             assert not complete
             if sig == signal.SIGINT:
                 assert one_object(out)["exit"] == 130
+    assert interrupted >= 1, "every signal came after the run had ended: the test tested nothing"
     # A whole run, then another run into the same folder: refused without --force.
     proc = crs("run", "touch(d2)", "--out", str(folder), "--force", "--json")
     assert proc.returncode == 0, proc.stderr
