@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from crs_py.errors import InputError
+from crs_py.outcome import Outcome
 from crs_py.scenario import Scenario
 from crs_py.trace import RunResult, Step, TickRecord
 
@@ -47,13 +48,13 @@ class SavedRun:
     def result(self) -> RunResult:
         """The run as a :class:`RunResult` (the summary's figures, else from the trace)."""
         s = self.summary
-        steps = [Step(str(x.get("process", "")), str(x.get("final", "")),
+        steps = [Step(str(x.get("process", "")), _outcome(x.get("final", "")),
                       float(x.get("t_start_s", 0.0)), float(x.get("t_end_s", 0.0)))
                  for x in s.get("steps", []) if isinstance(x, Mapping)]
         peak = max((sum(f * f for f in t.F_Tool_T[:3]) ** 0.5 for t in self.ticks), default=0.0)
         return RunResult(
             success=bool(s.get("success", False)),
-            reason=str(s.get("reason", "unknown (no summary.json)")),
+            reason=_outcome(s.get("reason", "unknown (no summary.json)")),
             sim_time_s=float(s.get("sim_time_s", self.ticks[-1].t_s if self.ticks else 0.0)),
             peak_force_n=float(s.get("peak_force_n", peak)),
             insertion_depth_mm=float(s.get("insertion_depth_mm", float("nan"))),
@@ -178,3 +179,10 @@ def replay_gif(run: SavedRun, out: str | Path, *, max_frames: int = 80,
     frame_ms = max(40, min(200, int(round(1000.0 * every / hz))))
     save_gif(frames, out, frame_ms)
     return len(frames)
+
+
+def _outcome(value: Any) -> Outcome:
+    """An outcome from summary.json: its JSON object (``text``) or a plain string (older files)."""
+    if isinstance(value, Mapping):
+        value = value.get("text", "")
+    return Outcome(str(value))
