@@ -205,7 +205,13 @@ class ForceGuard:
         return max(self.contact_force_n, self.noise_band_n)
 
     def reset(self) -> None:
-        """Forget the reference reading (after a stop is cleared)."""
+        """Forget the reference reading (after a stop is cleared).
+
+        The commanded positions before the stop are forgotten too: the back-off
+        moved the tool away, and counting it as blind motion would stall the
+        first ticks after the release.
+        """
+        self._p_hist.clear()
         self._p_anchor = None
         self._contact_anchor = None
         self._f_ref = 0.0

@@ -124,12 +124,14 @@ def test_dropout_is_flagged_then_faults() -> None:
 
 @pytest.mark.parametrize("rpy", [(0.0, 0.0, 0.0), (0.0, 90.0, 0.0)])
 def test_resting_on_part_a_reads_the_commanded_force_back(rpy: tuple[float, float, float]) -> None:
-    """Real world: press on the surface at 5 N (force mode); after settling the
-    Sensor reads 5 N within 10 %, and so does the world's ground-truth contact force."""
+    """Real world: press on the surface at 5 N (force mode ``hold`` below the range
+    (6, 7) N servoes to lo - beyond_range_n = 5 N, the side it is on); after settling
+    the Sensor reads 5 N within 10 %, and so does the world's ground-truth contact force."""
     sc = Scenario(seed=3, fixture_rpy_deg=rpy)
     cell = Cell(sc, start_p_TTool_T=(0.016, 0.0, 0.002))
     try:
-        cmd = {"d2": {"mode": "force", "output": "hold", "speed": 0.005, "range": (4.5, 5.5)}}
+        cmd = {"d2": {"mode": "force", "output": "hold", "speed": 0.005, "range": (6.0, 7.0)}}
+        assert cell.robot.beyond == 1.0
         readings = []
         for _ in range(500):
             r, _ = cell.tick(cmd)
