@@ -87,11 +87,16 @@ def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> lis
         "final.png", "plot.png", "run.gif", "scenario.toml", "summary.json", "trace.jsonl"]
     scenario = Scenario.from_file(str(out / "scenario.toml"))
     assert scenario.to_dict() == report["scenario"]
-    assert json.loads((out / "summary.json").read_text(encoding="utf-8")) == report
-    records = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
-    # One record per control tick, 1/control_hz apart, ending at the run's time.
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    # summary.json is the report plus what describes the folder (its run_id, its artefacts).
+    assert summary.pop("run_id") and set(summary.pop("artefacts")) >= {"trace.jsonl", "plot.png"}
+    assert summary == report
+    lines = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
+    records = [r for r in lines if "t_s" in r]  # the last line marks the trace complete
+    assert len(lines) == len(records) + 1
+    # One record per control tick after the tare, 1/control_hz apart, ending at the run's time.
     dt = 1.0 / scenario.control_hz
-    assert len(records) == round(report["sim_time_s"] / dt)
+    assert len(records) == round(report["sim_time_s"] / dt) - SchedulerConfig().tare_ticks
     times = [r["t_s"] for r in records]
     assert all(b - a == pytest.approx(dt, abs=1e-6) for a, b in zip(times, times[1:]))
     assert times[-1] == pytest.approx(report["sim_time_s"], abs=1e-6)
@@ -123,7 +128,7 @@ def test_cli_legacy_variant_reaches_the_executor(tmp_path: Path) -> None:
     proc = crs("run", "touch(d2)", "--fsa", "legacy", "--json", "--seed", "2", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
     report = one_json(proc.stdout)
-    assert report["fsa"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
+    assert report["variant"] == "legacy" and report["success"] is True and report["reason"]["text"] == "success"
     assert [(s["process"], s["final"]["text"]) for s in report["steps"]] == [
         ("approach_to(d2)", "[d2-[l,s]]"), ("touch_to(d2)", "[d2-[s,s]]")]
     _check_artefacts(out, report, LEGACY_STATES)
@@ -136,9 +141,9 @@ def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     proc = crs("run", "peg_in_hole", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "SUCCESS (inserted)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
+    assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
     report = json.loads((out / "summary.json").read_text(encoding="utf-8"))
-    assert report["fsa"] == "new" and report["controller"] == "crs"
+    assert report["variant"] == "new" and report["controller"] == "crs"
     records = _check_artefacts(out, report, NEW_STATES)
     # The last tick is the one the task ended in (no process any more).
     assert [r["process"] for r in records[-2:]] == ["push_to(d2)", "none"]
@@ -203,9 +208,10 @@ def test_cli_json_contract() -> None:
     assert all(a["t_end_s"] == b["t_start_s"] for a, b in zip(steps, steps[1:]))
     # The task ends one control tick after its last stage did (the world steps once more).
     dt = 1.0 / report["scenario"]["control_hz"]  # type: ignore[index]
-    assert steps[0]["t_start_s"] == 0.0
+    # The first stage starts after the tare (the Sensor read at rest for tare_ticks).
+    assert steps[0]["t_start_s"] == pytest.approx(SchedulerConfig().tare_ticks * dt, abs=1e-6)
     assert report["sim_time_s"] - steps[-1]["t_end_s"] == pytest.approx(dt, abs=1e-6)
-    assert report["reason"]["text"] == "inserted" and report["fsa"] == "new"
+    assert report["reason"]["text"] == "inserted" and report["variant"] == "new"
 
 
 def test_cli_readable_output_has_tree_timeline_and_result() -> None:
@@ -231,8 +237,12 @@ def test_user_file_task_runs_from_the_cli() -> None:
 
 def test_sensor_dropout_fails_cleanly() -> None:
     proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
+    assert proc.returncode == 2, proc.stderr  # every reading missing: refused up front
+    assert "dropout_rate" in one_json(proc.stdout)["error"]["message"]
+    proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=0.99")
     assert proc.returncode == 1, proc.stderr
-    assert one_json(proc.stdout)["reason"]["text"] == "sensor_fault"
+    obj = one_json(proc.stdout)  # the tare gets too few readings: a SensorFault, one object
+    assert obj.get("error", {}).get("type") == "SensorFault" or obj["reason"]["text"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
 
 
