@@ -69,7 +69,9 @@ def _states_in_trace(path: Path) -> set[str]:
     """Every control-skill state of every tick of a ``trace.jsonl``."""
     states: set[str] = set()
     for line in path.read_text(encoding="utf-8").splitlines():
-        states.update(json.loads(line)["states"].values())
+        record = json.loads(line)
+        if "t_s" in record:  # not the end line
+            states.update(record["states"].values())
     return states
 
 
