@@ -92,7 +92,7 @@ def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> lis
     summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     # summary.json is the report plus what describes the folder (its run_id, its artefacts).
     assert summary.pop("run_id") and set(summary.pop("artefacts")) >= {"trace.jsonl", "plot.png"}
-    assert summary == report
+    assert summary == {k: v for k, v in report.items() if k not in ("run_id", "artefacts")}
     lines = [json.loads(ln) for ln in (out / "trace.jsonl").read_text(encoding="utf-8").splitlines()]
     records = [r for r in lines if "t_s" in r]  # the last line marks the trace complete
     assert len(lines) == len(records) + 1
@@ -143,7 +143,8 @@ def test_demo_path_out_with_the_crs_controller(tmp_path: Path) -> None:
     out = tmp_path / "demo"
     proc = crs("run", "peg_in_hole", "--out", str(out))
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout and f"artefacts in {out}/" in proc.stdout
+    assert "SUCCESS (the shaft is at the bottom of the hole)" in proc.stdout
+    assert f"artefacts in {out}/" in proc.stdout
     report = json.loads((out / "summary.json").read_text(encoding="utf-8"))
     assert report["variant"] == "new" and report["controller"] == "crs"
     records = _check_artefacts(out, report, NEW_STATES)
