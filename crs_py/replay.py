@@ -48,13 +48,13 @@ class SavedRun:
     def result(self) -> RunResult:
         """The run as a :class:`RunResult` (the summary's figures, else from the trace)."""
         s = self.summary
-        steps = [Step(str(x.get("process", "")), Outcome(_term_text(x.get("final", ""))),
+        steps = [Step(str(x.get("process", "")), _outcome(x.get("final", "")),
                       float(x.get("t_start_s", 0.0)), float(x.get("t_end_s", 0.0)))
                  for x in s.get("steps", []) if isinstance(x, Mapping)]
         peak = max((sum(f * f for f in t.F_Tool_T[:3]) ** 0.5 for t in self.ticks), default=0.0)
         return RunResult(
             success=bool(s.get("success", False)),
-            reason=Outcome(_term_text(s.get("reason", "unknown (no summary.json)"))),
+            reason=_outcome(s.get("reason", "unknown (no summary.json)")),
             sim_time_s=float(s.get("sim_time_s", self.ticks[-1].t_s if self.ticks else 0.0)),
             peak_force_n=float(s.get("peak_force_n", peak)),
             insertion_depth_mm=float(s.get("insertion_depth_mm", float("nan"))),
@@ -181,9 +181,8 @@ def replay_gif(run: SavedRun, out: str | Path, *, max_frames: int = 80,
     return len(frames)
 
 
-def _term_text(value: Any) -> str:
-    """The term text of a summary's ``reason`` or ``final``: an object's ``text``
-    (the JSON form of :class:`~crs_py.outcome.Outcome`), or the value itself."""
+def _outcome(value: Any) -> Outcome:
+    """An outcome from summary.json: its JSON object (``text``) or a plain string (older files)."""
     if isinstance(value, Mapping):
-        return str(value.get("text", ""))
-    return str(value)
+        value = value.get("text", "")
+    return Outcome(str(value))

@@ -289,10 +289,13 @@ def test_user_file_task_runs_from_the_cli() -> None:
 
 
 def test_sensor_dropout_fails_cleanly() -> None:
-    # (1.0 itself is refused as bad input: every reading would be missing)
+    proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=1.0")
+    assert proc.returncode == 2, proc.stderr  # every reading missing: refused up front
+    assert "dropout_rate" in one_json(proc.stdout)["error"]["message"]
     proc = crs("run", "peg_in_hole", "--json", "--set", "dropout_rate=0.99")
     assert proc.returncode == 1, proc.stderr
-    assert one_json(proc.stdout)["reason"]["text"] == "sensor_fault"
+    obj = one_json(proc.stdout)  # the tare gets too few readings: the run ends, one result
+    assert obj["success"] is False and obj["reason"]["text"] == "sensor_fault"
     assert "Traceback" not in proc.stderr
 
 

@@ -91,7 +91,7 @@ def run(args: argparse.Namespace) -> int:
     if args.out is not None:
         write_report(report, args.out)
     if args.json:
-        emit(args, report)
+        emit(args, report, sort_keys=True)
     else:
         print(format_report(report))
     return 0
