@@ -139,13 +139,16 @@ def _fit(run: _Run, g: ScriptedGains, z_touch: float, x_stop: float, drop: float
     """Slide along -x while pressing until the shaft starts to drop into the chamfer.
 
     The shaft has dropped when it is ``drop`` below the touched surface, or
-    when the far side pushes back along +x (it reached the hole's -x wall).
+    when the far side pushes back along +x on two readings in a row (it reached
+    the hole's -x wall).
     """
     r = run.cell.sensor.read()
+    pushed = 0  # consecutive readings of the far wall: a lone stick-slip jolt is not the wall
     while True:
         r = run.tick({"d1": _position("down", g.slide_speed_m_s),
                       "d2": _servo(g.press_range_n, g.approach_speed_m_s, r)})
-        if r.p_TTool_T[2] < z_touch - drop or (r.valid and r.F_Tool_T[0] > g.wall_n):
+        pushed = pushed + 1 if r.valid and r.F_Tool_T[0] > g.wall_n else 0
+        if r.p_TTool_T[2] < z_touch - drop or pushed >= 2:
             return True
         if r.p_TTool_T[0] < x_stop:
             return False
