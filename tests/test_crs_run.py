@@ -20,7 +20,10 @@ from crs_py.session import Session
 from tests.helpers import FIXTURES, REPO, crs, one_json
 
 EXAMPLES = REPO / "examples"
-SEEDS = range(20)
+#: The suite's sample of seeds per fixture (kept small: `make test` stays within its
+#: time). The whole matrix runs in the benchmarks: `crs experiment --trials 200` at the
+#: defaults and `benchmarks/conformance.py --peg 200` over random orientations.
+SEEDS = range(8)
 
 
 @pytest.fixture(scope="module")

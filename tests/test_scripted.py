@@ -12,7 +12,10 @@ from crs_py.trace import TickRecord
 from crs_sim.world import World
 from tests.helpers import FIXTURES
 
-SEEDS = range(20)
+#: The suite's sample of seeds per fixture (kept small: `make test` stays within its
+#: time). The whole matrix runs in the benchmarks: `crs experiment --trials 200` at the
+#: defaults and `benchmarks/conformance.py --peg 200` over random orientations.
+SEEDS = range(8)
 
 
 class _Peak:
