@@ -64,3 +64,25 @@ def one_json(stdout: str) -> dict[str, Any]:
     if not isinstance(decoded, dict):
         raise AssertionError(f"stdout is JSON but not an object: {type(decoded).__name__}")
     return decoded
+
+
+def load_script(path: Path, name: str) -> Any:
+    """Import a script that is not part of a package (a benchmark) as a module.
+
+    Args:
+        path: The script's file.
+        name: The module name to register it under (its dataclasses look their
+            module up in ``sys.modules``).
+
+    Returns:
+        The executed module.
+    """
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location(name, path)
+    if spec is None or spec.loader is None:
+        raise ImportError(f"cannot load {path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[name] = module
+    spec.loader.exec_module(module)
+    return module

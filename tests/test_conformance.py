@@ -11,7 +11,6 @@ names), and two orientations of the peg_in_hole benchmark's draw.
 
 from __future__ import annotations
 
-import importlib.util
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -19,17 +18,16 @@ from types import ModuleType
 import numpy as np
 import pytest
 
+from crs_py.errors import InputError
 from crs_py.frames import rpy_to_matrix
+
+from tests.helpers import load_script
 
 SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "conformance.py"
 
 
 def _load() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("crs_conformance_benchmark", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module
-    spec.loader.exec_module(module)
+    module: ModuleType = load_script(SCRIPT, "crs_conformance_benchmark")
     return module
 
 
@@ -61,7 +59,7 @@ def test_cells_and_impossible_cells_are_named() -> None:
     impossible = {c.name for c in cells if c.impossible}
     assert impossible == {"pos_l_d2", "force_s_d1", "force_m_d1", "force_s_d3", "force_m_d3"}
     assert conformance.Cell.parse("force_s_d3@fit") == conformance.Cell("force", "s", "d3", "fit")
-    with pytest.raises(Exception, match="not a cell"):
+    with pytest.raises(InputError, match="not a cell"):
         conformance.Cell.parse("pos_q_d1")
 
 

@@ -6,7 +6,6 @@ here a seeded sample of it and the solver's own contract.
 
 from __future__ import annotations
 
-import importlib.util
 from collections.abc import Iterator
 from pathlib import Path
 from types import ModuleType
@@ -19,6 +18,8 @@ from crs_py.scenario import Scenario
 from crs_sim import pybullet_robot as pr
 from crs_sim.cell import Cell
 from crs_sim.pybullet_robot import ArmKinematics, pose_error
+
+from tests.helpers import load_script
 
 Q = [0.1, -0.4, -0.6, 0.1, 1.0, 0.2]
 BENCHMARK = Path(__file__).resolve().parent.parent / "benchmarks" / "ik_tolerance.py"
@@ -103,10 +104,7 @@ def test_one_read_of_the_arm_per_tick(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def _ik_tolerance() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("crs_ik_tolerance", BENCHMARK)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module: ModuleType = load_script(BENCHMARK, "crs_ik_tolerance")
     return module
 
 

@@ -2,23 +2,19 @@
 
 from __future__ import annotations
 
-import importlib.util
 from pathlib import Path
 from types import ModuleType
 
 import pytest
 
 import crs_py.experiment as library
-from tests.helpers import one_json
+from tests.helpers import load_script, one_json
 
 SCRIPT = Path(__file__).resolve().parent.parent / "benchmarks" / "experiment.py"
 
 
 def _load() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("crs_experiment", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module: ModuleType = load_script(SCRIPT, "crs_experiment")
     return module
 
 

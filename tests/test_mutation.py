@@ -7,14 +7,13 @@ copies, mutates, runs and restores.
 
 from __future__ import annotations
 
-import importlib.util
 import shlex
 import subprocess
 import sys
 from pathlib import Path
 from types import ModuleType
 
-from tests.helpers import REPO
+from tests.helpers import REPO, load_script
 
 SCRIPT = REPO / "benchmarks" / "mutation.py"
 DOC = REPO / "docs" / "testing.md"
@@ -22,11 +21,7 @@ AREAS = {"fsa", "product", "executor", "knowledge base", "sensor", "robot", "sch
 
 
 def _load() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("crs_mutation", SCRIPT)
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    sys.modules[spec.name] = module  # its dataclasses look their module up there
-    spec.loader.exec_module(module)
+    module: ModuleType = load_script(SCRIPT, "crs_mutation")
     return module
 
 

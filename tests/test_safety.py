@@ -8,7 +8,6 @@ this test runs a seeded sample of its cells in the real simulator.
 
 from __future__ import annotations
 
-import importlib.util
 import itertools
 import random
 from pathlib import Path
@@ -25,6 +24,8 @@ from crs_py.sensor import Sensor
 from crs_py.session import Session
 from tests.test_sensor import FakeLibrary
 
+from tests.helpers import load_script
+
 REPO = Path(__file__).resolve().parents[1]
 LIMITS = (5.0, 8.0, 10.0, 20.0, 40.0)
 SPIKES = (0.0, 0.05, 0.2)
@@ -32,10 +33,7 @@ DROPOUTS = (0.0, 0.2, 0.5)
 
 
 def _faults() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("crs_faults", REPO / "benchmarks" / "faults.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
+    module: ModuleType = load_script(REPO / "benchmarks" / "faults.py", "crs_faults")
     return module
 
 

@@ -184,13 +184,14 @@ def test_crs_examples_copies_the_packaged_examples(tmp_path: Path) -> None:
 
 def test_session_run_takes_seed_time_limit_and_out(tmp_path: Path) -> None:
     from crs_py import Session
+    from crs_py.errors import ParameterError, UnknownSkillError
     from crs_py.scenario import Scenario
 
     with Session(scenario=Scenario(seed=1)) as session:
         result = session.run("touch(d2)", seed=7, time_limit_s=0.3, out=tmp_path / "out")
-        with pytest.raises(Exception, match="time_limit_s"):
+        with pytest.raises(ParameterError, match="time_limit_s"):
             session.run("touch(d2)", time_limit_s=-1.0)
-        with pytest.raises(Exception, match="did you mean touch"):
+        with pytest.raises(UnknownSkillError, match="did you mean touch"):
             session.run("tuch(d2)")
     assert result.scenario is not None and result.scenario.seed == 7
     assert session.scenario.seed == 1  # the session's own scenario is left as it was
