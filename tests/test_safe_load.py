@@ -311,6 +311,10 @@ def test_cli_trust_runs_own_code_but_halt_is_still_exit_2(tmp_path: Path) -> Non
     trusted = crs("reduce", "mine", str(own), "--json", "--trust", cwd=tmp_path)
     assert trusted.returncode == 0, trusted.stderr
     assert json.loads(trusted.stdout)["process"] == "mine"
+    listed = crs("list", str(own), "--json", "--trust", cwd=tmp_path)
+    assert listed.returncode == 0, listed.stderr
+    assert "mine" in {e["name"] for e in json.loads(listed.stdout)["entries"]}
+    assert crs("list", str(own), "--json", cwd=tmp_path).returncode == 2
     halting = tmp_path / "halting.pl"
     halting.write_text("mine2 :=> touch(d2).\n:- halt(0).\n")
     halted = crs("run", "mine2", str(halting), "--trust", "--json", cwd=tmp_path)

@@ -32,6 +32,9 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--kind", choices=[k for k in KINDS if k != "rule"],
                         help="list only this kind")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.add_argument("--trust", action="store_true",
+                        help="consult FILES as SWI-Prolog does, running their directives "
+                        "(only for your own code; default: safe loading, see docs/security.md)")
     parser.set_defaults(func=run)
 
 
@@ -49,7 +52,7 @@ def format_entries(entries: list[Entry], base: str | None = None) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """``crs list``: print the catalog; exit 0."""
-    with Session(args.files) as session:
+    with Session(args.files, trusted=args.trust) as session:
         entries = session.catalog()
     if args.kind:
         entries = [e for e in entries if e.kind == args.kind]
