@@ -36,7 +36,7 @@ from crs_py.kb import part_facts
 from crs_py.scenario import Scenario
 from crs_py.scheduler import Scheduler
 from crs_py.session import Session
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 
 FIXTURES: dict[str, tuple[float, float, float]] = {
     "upright": (0.0, 0.0, 0.0),

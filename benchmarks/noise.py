@@ -38,7 +38,7 @@ def wilson(k: int, n: int, z: float = 1.959964) -> tuple[float, float]:
 
 def run_level(session: Session, noise_n: float, seeds: int) -> dict[str, Any]:
     """``seeds`` runs at one noise level."""
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
     ok = 0
     reasons: Counter[str] = Counter()

@@ -5,7 +5,7 @@ against bare physics.
 
 A control tick is one Sensor read, one Robot command (inverse kinematics and
 motor targets) and ``physics_hz / control_hz`` physics steps, as every
-controller runs it (:meth:`crs_sim.cell.Cell.tick`; the bench calls the three
+controller runs it (:meth:`crs_py.rig.Cell.tick`; the bench calls the three
 parts itself to time each). Two situations are
 measured, each beside the bare physics step rate (``pybullet.stepSimulation``
 alone) measured in the same situation and the same process:
@@ -35,7 +35,7 @@ import pybullet as p
 
 from crs_py.errors import InputError, SimError
 from crs_py.scenario import Scenario
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 
 if TYPE_CHECKING:
     from crs_py.session import Session

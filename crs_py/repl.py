@@ -13,7 +13,7 @@ predicate, which runs the Python scheduler, which calls the Prolog executor
 once per control tick as an inner query (see
 :mod:`crs_py.prolog_engine`). Everything stays on the one thread.
 
-The live world: a :class:`crs_sim.cell.Cell` kept between queries. A run
+The live world: a :class:`crs_py.rig.Cell` kept between queries. A run
 builds a fresh one from the scenario (repeatable experiments) unless asked
 to ``world(continue)``; it stays open after the run so ``world_state/1``
 shows where the run left the arm; ``reset_world/0`` rebuilds it.
@@ -41,7 +41,7 @@ from crs_py.session import Session, check_variant
 from crs_py.trace import RunResult
 
 if TYPE_CHECKING:
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
 BACKEND_MODULE = "crs_repl_backend"
 """The Prolog module the backend's foreign predicates are registered in."""
@@ -84,7 +84,7 @@ class Repl:
         gui: bool = False,
         config: SchedulerConfig | None = None,
     ) -> None:
-        import crs_sim.cell  # noqa: F401  (pybullet prints its banner now, not mid-run)
+        import crs_py.rig  # noqa: F401  (pybullet prints its banner now, not mid-run)
 
         self._session = session
         self._gui = gui
@@ -222,7 +222,7 @@ class Repl:
         self._new_cell(self._session.scenario)
 
     def _new_cell(self, scenario: Scenario) -> None:
-        from crs_sim.cell import Cell
+        from crs_py.rig import Cell
 
         self._close_cell()
         facts = part_facts(scenario, self._session)

@@ -41,7 +41,7 @@ raises :class:`~crs_py.errors.SafetyStop`; the stop is latched until
 One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
 
     from crs_py.scenario import Scenario
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
     cell = Cell(Scenario(seed=1))
     cell.sensor.set_ranges({"d2/force": (3.0, 7.0), "d2/position": (-1e-3, 1e-3)})
@@ -53,7 +53,7 @@ One control tick (with ``crs_sim``; ``N = physics_hz / control_hz``)::
     cell.library.advance()                        # N physics steps
     cell.close()
 
-(:meth:`crs_sim.cell.Cell.tick` does the three in one call.)
+(:meth:`crs_py.rig.Cell.tick` does the three in one call.)
 """
 
 from __future__ import annotations

@@ -49,7 +49,7 @@ from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
     from crs_py.scenario import Scenario
 
 
@@ -577,7 +577,7 @@ def run_task(
         UnknownSkillError, ParameterError: Bad task or parameter (nothing moved).
     """
     from crs_py.kb import part_facts
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
     session.reduce(task)  # an unknown or malformed task: bad input, nothing built
     kb = part_facts(scenario, session)

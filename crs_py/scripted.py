@@ -20,7 +20,7 @@ from crs_py.outcome import Outcome
 from crs_py.scenario import Scenario
 from crs_py.sensor import SensorReading
 from crs_py.trace import Observer, RunResult, Step, TickRecord
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 
 
 @dataclass(frozen=True)

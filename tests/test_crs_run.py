@@ -216,7 +216,7 @@ def test_believed_success_is_not_enough(session: Session) -> None:
     from crs_py.frames import pose_to_pq, translation
     from crs_py.kb import part_facts
     from crs_py.scheduler import Scheduler
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
     scenario = Scenario(seed=3)
     facts = part_facts(scenario, session)

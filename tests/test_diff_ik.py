@@ -17,7 +17,7 @@ import pytest
 
 from crs_py.scenario import Scenario
 from crs_sim import pybullet_robot as pr
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 from crs_sim.pybullet_robot import ArmKinematics, pose_error
 
 Q = [0.1, -0.4, -0.6, 0.1, 1.0, 0.2]

@@ -19,7 +19,7 @@ from crs_py.kb import part_facts
 from crs_py.scenario import Scenario
 from crs_py.scheduler import Scheduler
 from crs_py.session import Session
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 from crs_sim.placement import WRIST_MARGIN_RAD
 from crs_sim.pybullet_robot import PyBulletRobot
 from crs_sim.world import World

@@ -10,7 +10,7 @@ from crs_py.frames import TaskFrames, make_pose, rpy_to_matrix, translation
 from crs_py.robot import AxisCommand, Robot
 from crs_py.scenario import Scenario
 from crs_py.sensor import SensorReading
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 from tests.test_sensor import FakeLibrary
 
 

@@ -12,7 +12,7 @@ from crs_py.frames import TaskFrames, make_pose, rpy_to_matrix, translation
 from crs_py.robot import RobotLibrary
 from crs_py.scenario import Scenario
 from crs_py.sensor import Sensor, parse_key, quantise
-from crs_sim.cell import Cell
+from crs_py.rig import Cell
 
 
 class FakeLibrary(RobotLibrary):

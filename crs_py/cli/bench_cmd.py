@@ -6,7 +6,7 @@ Variants are subcommands of ``bench`` (register more in :data:`VARIANTS`):
   [--phase fit|contact] [--clock wall|cpu] [--set key=value ...]`` (the default): ticks per second and microseconds
   per tick in contact of the full CRS loop, of the scripted baseline on the
   same scenario and seed, and of bare physics; the CRS share of a tick and
-  the ratios, against the goals (see :func:`crs_sim.bench.bench_crs` and
+  the ratios, against the goals (see :func:`crs_py.bench.bench_crs` and
   ``docs/performance.md``).
 - ``crs bench sim [--json] [--ticks N] [--set key=value ...]``: control ticks
   per second of the simulated cell (sensor + robot command + physics steps at
@@ -101,7 +101,7 @@ def _machine() -> str:
 
 def run_crs(args: argparse.Namespace) -> int:
     """``crs bench [crs]``: measure and print; returns 0 (the goals are reported, not enforced)."""
-    from crs_sim.bench import bench_crs
+    from crs_py.bench import bench_crs
 
     scenario = Scenario.from_overrides(args.overrides)
     result = bench_crs(scenario, ticks=args.ticks, rounds=args.rounds,
@@ -147,7 +147,7 @@ def run_crs(args: argparse.Namespace) -> int:
 
 def run_sim(args: argparse.Namespace) -> int:
     """``crs bench sim``: measure and print; returns 0."""
-    from crs_sim.bench import bench_sim
+    from crs_py.bench import bench_sim
 
     scenario = Scenario.from_overrides(args.overrides)
     rates = bench_sim(scenario, ticks=args.ticks)
