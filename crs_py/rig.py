@@ -13,9 +13,10 @@ from collections.abc import Mapping
 from typing import Any
 
 from crs_py.frames import TaskFrames
-from crs_py.robot import AxisCommand, Robot, RobotStatus
+from crs_py.interfaces import AxisCommand, SensorReading
+from crs_py.robot import Robot, RobotStatus
 from crs_py.scenario import Scenario
-from crs_py.sensor import Sensor, SensorReading
+from crs_py.sensor import Sensor
 from crs_sim.pybullet_robot import PyBulletRobot
 from crs_sim.world import World
 

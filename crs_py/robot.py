@@ -1,9 +1,10 @@
-"""The Robot process and the robot-library interface.
+"""The Robot process: task-frame commands to tool motion, with safety.
 
 The Robot process takes, for each task-frame direction d1, d2, d3 (x, y, z of
 T), a mode (``position`` or ``force``), an output (``up``, ``down``, ``hold``)
 and a speed, and turns them into one Cartesian tool motion per control tick;
-the robot library (one class per robot or simulator, see :class:`RobotLibrary`)
+the robot library (one class per robot or simulator, see
+:class:`crs_py.interfaces.RobotLibrary`)
 turns that into joint commands by inverse kinematics.
 
 Semantics (the contract with the automata, docs/skill-language.md section 2;
@@ -60,7 +61,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -70,132 +70,10 @@ from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SafetyStop
 from crs_py.frames import AXIS, TaskFrames, make_pose
+from crs_py.interfaces import AxisCommand, RobotLibrary, SensorReading
 from crs_py.safety import ForceGuard, GuardConfig
-from crs_py.sensor import SensorReading
 
 Mat = NDArray[np.float64]
-
-MODES = ("position", "force")
-OUTPUTS = ("up", "down", "hold")
-
-
-class RobotLibrary(ABC):
-    """What a robot (or simulator) offers the runtime: one subclass per backend.
-
-    Frames: B robot base, Tool the shaft-bottom centre (z along the shaft toward
-    the wrist), S the wrist force/torque sensor. Units SI.
-    """
-
-    @property
-    @abstractmethod
-    def dt_s(self) -> float:
-        """Control period, s."""
-
-    @property
-    @abstractmethod
-    def time_s(self) -> float:
-        """Time since the start, s."""
-
-    @property
-    @abstractmethod
-    def X_ToolS(self) -> Mat:
-        """Sensor frame S in the tool frame (fixed)."""
-
-    @property
-    @abstractmethod
-    def tool_mass_kg(self) -> float:
-        """Mass of the tool below the sensor, kg."""
-
-    @property
-    @abstractmethod
-    def p_ToolCom_Tool(self) -> Mat:
-        """The tool's centre of mass in the tool frame, m (fixed)."""
-
-    @property
-    @abstractmethod
-    def gravity_B(self) -> Mat:
-        """Gravity acceleration in base axes, m/s^2."""
-
-    @abstractmethod
-    def read_tool_pose(self) -> Mat:
-        """The measured tool pose ``X_BTool`` (encoders + forward kinematics)."""
-
-    @abstractmethod
-    def read_wrench(self) -> Mat | None:
-        """The raw wrist reading, or None on a dropout.
-
-        Returns:
-            The wrench on the tool from everything but the wrist (contacts and
-            the tool's weight) about S's origin in S's axes (N, N m).
-        """
-
-    @abstractmethod
-    def move_tool(self, X_BTool: Mat) -> None:
-        """Command the tool pose for the next control period.
-
-        Raises:
-            UnreachablePoseError: Inverse kinematics has no solution close
-                enough to the pose.
-        """
-
-    @abstractmethod
-    def advance(self) -> None:
-        """Let one control period pass (a simulator steps its physics)."""
-
-
-@dataclass(frozen=True)
-class AxisCommand:
-    """The command for one task-frame direction.
-
-    Attributes:
-        mode: ``"position"`` or ``"force"``.
-        output: ``"up"``, ``"down"`` or ``"hold"``.
-        speed: Position mode: tool speed, m/s. Force mode: the largest speed, m/s.
-        range: Force mode: the target range ``(lo, hi)``, N (required).
-    """
-
-    mode: str
-    output: str
-    speed: float
-    range: tuple[float, float] | None = None
-
-    @staticmethod
-    def parse(direction: str, value: "AxisCommand | Mapping[str, Any]") -> "AxisCommand":
-        """An AxisCommand from itself or from a mapping with the same keys.
-
-        Raises:
-            ParameterError: Unknown key, mode or output, negative speed, or a
-                force command without a range; the direction is named.
-        """
-        if isinstance(value, AxisCommand):
-            cmd = value
-        else:
-            unknown = set(value) - {"mode", "output", "speed", "range"}
-            if unknown:
-                raise ParameterError(direction, f"unknown command keys {sorted(unknown)}")
-            try:
-                rng = value.get("range")
-                cmd = AxisCommand(
-                    str(value["mode"]),
-                    str(value["output"]),
-                    float(value.get("speed", 0.0)),
-                    None if rng is None else (float(rng[0]), float(rng[1])),
-                )
-            except (KeyError, TypeError, ValueError, IndexError) as exc:
-                raise ParameterError(direction, f"bad command {dict(value)!r}: {exc}") from exc
-        if cmd.mode not in MODES:
-            raise ParameterError(direction, f"mode must be position|force, got {cmd.mode!r}")
-        if cmd.output not in OUTPUTS:
-            raise ParameterError(direction, f"output must be up|down|hold, got {cmd.output!r}")
-        if not cmd.speed >= 0.0:
-            raise ParameterError(direction, f"speed must be >= 0 m/s, got {cmd.speed}")
-        if cmd.mode == "force":
-            if cmd.range is None:
-                raise ParameterError(direction, "a force command needs range=(lo, hi) in N")
-            if not cmd.range[0] <= cmd.range[1]:
-                raise ParameterError(direction, f"range lo > hi: {cmd.range}")
-        return cmd
-
 
 @dataclass
 class RobotStatus:

@@ -44,7 +44,8 @@ from crs_py.errors import (
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
 from crs_py.outcome import Outcome
-from crs_py.sensor import SensorReading, Tare
+from crs_py.interfaces import SensorReading
+from crs_py.sensor import Tare
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 

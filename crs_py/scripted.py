@@ -18,7 +18,7 @@ from typing import Any
 from crs_py.errors import ParameterError, SafetyStop, SensorFault, UnreachablePoseError
 from crs_py.outcome import Outcome
 from crs_py.scenario import Scenario
-from crs_py.sensor import SensorReading
+from crs_py.interfaces import SensorReading
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 from crs_py.rig import Cell
 

@@ -27,17 +27,14 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SensorFault
 from crs_py.frames import AXIS, TaskFrames, cross3, inverse
-
-if TYPE_CHECKING:
-    from crs_py.robot import RobotLibrary
+from crs_py.interfaces import RobotLibrary, SensorReading
 
 #: The quantities a direction carries.
 QUANTITIES: tuple[str, str] = ("position", "force")
@@ -73,34 +70,6 @@ def parse_key(key: str) -> tuple[str, str]:
             "range", f"bad key {key!r}: expected d1|d2|d3 / position|force"
         )
     return direction, quantity
-
-
-@dataclass
-class SensorReading:
-    """One tick's sensor output.
-
-    Attributes:
-        t_s: Simulated (or wall) time of the reading, s.
-        p_TTool_T: Tool (shaft-bottom centre) position in T, m.
-        F_Tool_T: Contact wrench on the tool in T's axes about the tool origin
-            (fx, fy, fz in N, tx, ty, tz in N m), tool weight removed.
-        valid: False when the force sensor dropped out this tick (the wrench is
-            the last valid one).
-        qualitative: Per ``"direction/quantity"`` key with a range, the
-            qualitative value.
-    """
-
-    t_s: float
-    p_TTool_T: NDArray[np.float64]
-    F_Tool_T: NDArray[np.float64]
-    valid: bool = True
-    qualitative: dict[str, str] = field(default_factory=dict)
-
-    @property
-    def force_magnitude_n(self) -> float:
-        """Magnitude of the contact force, N."""
-        fx, fy, fz = self.F_Tool_T[:3].tolist()
-        return math.sqrt(fx * fx + fy * fy + fz * fz)
 
 
 @dataclass(frozen=True)

@@ -15,7 +15,7 @@ from crs_py.outcome import Outcome, as_outcome
 
 if TYPE_CHECKING:
     from crs_py.scenario import Scenario
-    from crs_py.sensor import SensorReading
+    from crs_py.interfaces import SensorReading
     from crs_sim.world import World
 
 

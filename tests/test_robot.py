@@ -7,9 +7,9 @@ import pytest
 
 from crs_py.errors import ParameterError, SafetyStop, UnreachablePoseError
 from crs_py.frames import TaskFrames, make_pose, rpy_to_matrix, translation
-from crs_py.robot import AxisCommand, Robot
+from crs_py.interfaces import AxisCommand, SensorReading
+from crs_py.robot import Robot
 from crs_py.scenario import Scenario
-from crs_py.sensor import SensorReading
 from crs_py.rig import Cell
 from tests.test_sensor import FakeLibrary
 

@@ -9,7 +9,7 @@ import pytest
 
 from crs_py.errors import ParameterError, SensorFault
 from crs_py.frames import TaskFrames, make_pose, rpy_to_matrix, translation
-from crs_py.robot import RobotLibrary
+from crs_py.interfaces import RobotLibrary
 from crs_py.scenario import Scenario
 from crs_py.sensor import Sensor, parse_key, quantise
 from crs_py.rig import Cell

@@ -3,7 +3,7 @@
 :class:`ArmKinematics` solves inverse kinematics on a private DIRECT client
 holding a kinematic copy of the arm, so it can check every solution by forward
 kinematics (and the joint limits) without touching the simulated arm.
-:class:`PyBulletRobot` is the :class:`~crs_py.robot.RobotLibrary` of a
+:class:`PyBulletRobot` is the :class:`~crs_py.interfaces.RobotLibrary` of a
 :class:`~crs_sim.world.World`: it commands joint positions (the arm's motors
 track them, as a position-controlled industrial arm does) and models the wrist
 force/torque sensor and the pose reading, with the scenario's seeded noise.
@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 
 from crs_py.errors import UnreachablePoseError
 from crs_py.frames import cross3, inverse, pose_from_pq, pose_to_pq, rotation_angle, translation
-from crs_py.robot import RobotLibrary
+from crs_py.interfaces import RobotLibrary
 from crs_sim.world import ARM_JOINTS, ARM_URDF, FLANGE_LINK, World
 
 Mat = NDArray[np.float64]
