@@ -3,8 +3,10 @@
 Every error the package raises on purpose derives from :class:`CrsError`.
 :class:`InputError` and its subclasses mean the user gave something bad (a
 malformed skill file, an unknown skill, a bad parameter); the command-line tool
-exits with status 2 for them. Other :class:`CrsError` subclasses are faults at
-run time (a sensor fault, an unreachable pose, a force-limit stop).
+exits with status 2 for them. :class:`RunFault` and its subclasses are faults at
+run time that any robot library can raise (a sensor fault, an unreachable
+pose, a force-limit stop); :class:`SimError` is a fault of the simulator
+itself.
 """
 
 from __future__ import annotations
@@ -89,15 +91,22 @@ class PrologError(CrsError):
         super().__init__(detail or term)
 
 
+class RunFault(CrsError):
+    """A fault while the robot runs, which any robot library (a simulator or a
+    real robot's driver) and the Sensor and Robot processes may raise: a
+    safety stop, a sensor fault, an unreachable pose. The scheduler ends the
+    run with it as the reason; it is not bad input."""
+
+
 class SimError(CrsError):
-    """A fault in the simulated world or the robot library."""
+    """A fault of the simulated world itself (PyBullet, rendering), not of the run."""
 
 
-class UnreachablePoseError(SimError):
+class UnreachablePoseError(RunFault):
     """Inverse kinematics cannot reach a commanded tool pose."""
 
 
-class SafetyStop(SimError):
+class SafetyStop(RunFault):
     """The robot stopped itself: force limit or workspace limit.
 
     Attributes:
@@ -109,7 +118,7 @@ class SafetyStop(SimError):
         super().__init__(f"{reason}: {detail}")
 
 
-class SensorFault(SimError):
+class SensorFault(RunFault):
     """The force/torque sensor or pose reading gave no usable value."""
 
 
