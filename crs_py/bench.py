@@ -34,13 +34,12 @@ import numpy as np
 import pybullet as p
 
 from crs_py.errors import InputError, SimError
-from crs_py.scenario import Scenario
 from crs_py.rig import Cell
+from crs_py.scenario import Scenario
 
 if TYPE_CHECKING:
     from crs_py.session import Session
-    from crs_py.trace import TickRecord
-    from crs_sim.world import World
+    from crs_py.trace import TickRecord, WorldView
 
 #: Free-motion speed of the bench's moves, m/s, and ticks between reversals.
 FREE_SPEED_M_S = 0.01
@@ -311,7 +310,7 @@ class _TickClock:
         self._last: float | None = None
         self._snap = {name: 0.0 for name in self.parts}
 
-    def __call__(self, world: "World", rec: "TickRecord") -> None:
+    def __call__(self, world: "WorldView", rec: "TickRecord") -> None:
         t = self.clock()
         snap = {name: acc[0] for name, acc in self.parts.items()}
         self.ticks += 1

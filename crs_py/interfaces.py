@@ -82,6 +82,13 @@ class RunStatus(str, enum.Enum):
         return str(self.value)
 
 
+PartFacts = Mapping[str, Any]
+"""The plain parts description a robot library or simulator builds from: the
+decoded ``crs_kb_json/1`` object of the knowledge base (JSON data only:
+``params``, ``parts``, ``functional_elements``, ``landmarks``,
+``direction_axes_T``, ...), made by the runtime with
+:func:`crs_py.kb.part_facts`, so the simulator never opens a Session."""
+
 #: The mode names, in :class:`Mode` order.
 MODES: tuple[str, ...] = tuple(m.value for m in Mode)
 #: The output names, in :class:`Output` order.
@@ -178,6 +185,9 @@ class RobotLibrary(ABC):
     def advance(self) -> None:
         """Let one control period pass (a simulator steps its physics)."""
 
+    def close(self) -> None:  # noqa: B027 (a default that does nothing)
+        """Release the backend (its connection, its simulator); by default nothing."""
+
 @dataclass(frozen=True)
 class AxisCommand:
     """The command for one task-frame direction.
@@ -239,6 +249,7 @@ __all__ = [
     "Mode",
     "OUTPUTS",
     "Output",
+    "PartFacts",
     "RobotLibrary",
     "RunStatus",
     "SensorReading",

@@ -30,8 +30,7 @@ from typing import IO, TYPE_CHECKING, Any
 from crs_py.frames import AXIS
 
 if TYPE_CHECKING:
-    from crs_py.trace import TickRecord
-    from crs_sim.world import World
+    from crs_py.trace import TickRecord, WorldView
 
 REFRESH_HZ = 5.0
 """Most screen redraws per second of wall time (a redraw costs a few ms)."""
@@ -152,7 +151,7 @@ class LiveView:
 
     # ------------------------------------------------------------ observer
 
-    def __call__(self, world: "World", tick: "TickRecord") -> None:
+    def __call__(self, world: "WorldView", tick: "TickRecord") -> None:
         """Take one tick's record; redraw when due (at most :data:`REFRESH_HZ`)."""
         if self.live and self._screen is None:
             self._start_screen()
@@ -363,8 +362,8 @@ def _adjusted(phase: str) -> str:
     return inner.partition(",")[2] or inner
 
 
-def combine(observers: Sequence[Callable[["World", "TickRecord"], None] | None]
-            ) -> Callable[["World", "TickRecord"], None] | None:
+def combine(observers: Sequence[Callable[["WorldView", "TickRecord"], None] | None]
+            ) -> Callable[["WorldView", "TickRecord"], None] | None:
     """One observer calling each of ``observers`` (None ones left out) in order."""
     live = [o for o in observers if o is not None]
     if not live:
@@ -372,7 +371,7 @@ def combine(observers: Sequence[Callable[["World", "TickRecord"], None] | None]
     if len(live) == 1:
         return live[0]
 
-    def both(world: "World", tick: "TickRecord") -> None:
+    def both(world: "WorldView", tick: "TickRecord") -> None:
         for observer in live:
             observer(world, tick)
 

@@ -84,7 +84,7 @@ class Repl:
         gui: bool = False,
         config: SchedulerConfig | None = None,
     ) -> None:
-        import crs_py.rig  # noqa: F401  (pybullet prints its banner now, not mid-run)
+        import crs_sim.world  # noqa: F401  (pybullet prints its banner now, not mid-run)
 
         self._session = session
         self._gui = gui

@@ -1,6 +1,14 @@
-"""A work cell: world, robot library, frames, Sensor and Robot processes of one run.
+"""The rig: a robot library wired to the Sensor and Robot processes for one run.
 
-One control tick = Sensor read + Robot command + N physics steps::
+:class:`Rig` is generic: it takes any :class:`~crs_py.interfaces.RobotLibrary`
+(a simulator, a real robot's driver) and the task frames, and builds the
+Sensor and Robot processes on it. :class:`Cell` is the rig of the simulated
+work cell: a :class:`crs_sim.world.World` and its
+:class:`crs_sim.pybullet_robot.PyBulletRobot`, built from the knowledge base's
+part facts (read by the runtime, so the simulator never starts Prolog).
+
+One control tick = Sensor read + Robot command + one control period of the
+library (N physics steps in the simulator)::
 
     cell = Cell(Scenario(seed=3))
     reading, status = cell.tick({"d2": {"mode": "position", "output": "down", "speed": 0.01}})
@@ -9,26 +17,86 @@ One control tick = Sensor read + Robot command + N physics steps::
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from typing import Any
+from collections.abc import Callable, Mapping
+from typing import TYPE_CHECKING, Any
 
 from crs_py.frames import TaskFrames
-from crs_py.interfaces import AxisCommand, SensorReading
+from crs_py.interfaces import AxisCommand, PartFacts, RobotLibrary, SensorReading
 from crs_py.robot import Robot, RobotStatus
 from crs_py.scenario import Scenario
 from crs_py.sensor import Sensor
-from crs_sim.pybullet_robot import PyBulletRobot
-from crs_sim.world import World
+
+if TYPE_CHECKING:
+    from crs_sim.world import World
 
 
-class Cell:
-    """Everything one run needs, wired together.
+class Rig:
+    """A robot library and the Sensor and Robot processes driving it.
+
+    Args:
+        library: The robot library (backend).
+        frames: Coordinate transformation state (the task frame, turned to
+            the directions' senses).
+        force_limit_n: The Robot process's hard force limit, N.
+        on_close: Called by :meth:`close` after the library is closed
+            (e.g. to close a simulated world).
+
+    Attributes:
+        library: The robot library.
+        frames: The coordinate transformation state.
+        sensor: The Sensor process.
+        robot: The Robot process.
+    """
+
+    def __init__(
+        self,
+        library: RobotLibrary,
+        frames: TaskFrames,
+        *,
+        force_limit_n: float,
+        on_close: Callable[[], None] | None = None,
+    ) -> None:
+        self.library = library
+        self.frames = frames
+        self._on_close = on_close
+        self.sensor = Sensor(self.library, self.frames)
+        self.robot = Robot(self.library, self.frames, force_limit_n=force_limit_n)
+
+    def tick(
+        self, commands: Mapping[str, "AxisCommand | Mapping[str, Any]"]
+    ) -> tuple[SensorReading, RobotStatus]:
+        """One control tick: read, command, let the control period pass.
+
+        Raises:
+            SafetyStop, UnreachablePoseError, SensorFault, ParameterError: see the processes.
+        """
+        reading = self.sensor.read()
+        status = self.robot.command(commands, reading)
+        self.library.advance()
+        return reading, status
+
+    def settle(self, ticks: int) -> None:
+        """Let ``ticks`` control periods pass without commanding."""
+        for _ in range(ticks):
+            self.library.advance()
+
+    def close(self) -> None:
+        """Release the library (and whatever ``on_close`` releases)."""
+        self.library.close()
+        if self._on_close is not None:
+            self._on_close()
+
+
+class Cell(Rig):
+    """The simulated work cell: world, PyBullet robot library, frames and processes.
 
     Args:
         scenario: The run's parameters.
         gui: Open a PyBullet window.
         start_p_TTool_T: Tool start position in the nominal T, m (default: the approach landmark).
-        kb: The knowledge base's part facts (see :class:`crs_sim.world.World`).
+        kb: The knowledge base's part facts (:func:`crs_py.kb.part_facts`);
+            read from a Session of its own when not given (pass them when a
+            Session is open).
 
     Attributes:
         world: The simulated world (ground truth).
@@ -44,38 +112,23 @@ class Cell:
         scenario: Scenario,
         gui: bool = False,
         start_p_TTool_T: tuple[float, float, float] | None = None,
-        kb: Mapping[str, Any] | None = None,
+        kb: PartFacts | None = None,
     ) -> None:
-        self.world = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T, kb=kb)
+        from crs_sim.pybullet_robot import PyBulletRobot
+        from crs_sim.world import World
+
+        if kb is None:
+            from crs_py.kb import part_facts
+
+            kb = part_facts(scenario)
+        self.world: World = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T, kb=kb)
         try:
-            self.library = PyBulletRobot(self.world)
+            library = PyBulletRobot(self.world)
             # The Sensor and the Robot work in K: T with the directions' senses.
-            self.frames = TaskFrames(self.world.X_WB.copy(), self.world.X_WK.copy())
-            self.sensor = Sensor(self.library, self.frames)
-            self.robot = Robot(self.library, self.frames, force_limit_n=scenario.force_limit_n)
+            frames = TaskFrames(self.world.X_WB.copy(), self.world.X_WK.copy())
+            super().__init__(library, frames, force_limit_n=scenario.force_limit_n,
+                             on_close=self.world.close)
         except BaseException:
             self.world.close()
             raise
-
-    def tick(
-        self, commands: Mapping[str, "AxisCommand | Mapping[str, Any]"]
-    ) -> tuple[SensorReading, RobotStatus]:
-        """One control tick: read, command, step the physics.
-
-        Raises:
-            SafetyStop, UnreachablePoseError, SensorFault, ParameterError: see the processes.
-        """
-        reading = self.sensor.read()
-        status = self.robot.command(commands, reading)
-        self.library.advance()
-        return reading, status
-
-    def settle(self, ticks: int) -> None:
-        """Step the physics for ``ticks`` control periods without commanding."""
-        for _ in range(ticks):
-            self.library.advance()
-
-    def close(self) -> None:
-        """Release every PyBullet client."""
-        self.library.close()
-        self.world.close()
+        self.library: PyBulletRobot = library

@@ -9,14 +9,13 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 from crs_py.outcome import Outcome, as_outcome
 
 if TYPE_CHECKING:
-    from crs_py.scenario import Scenario
     from crs_py.interfaces import SensorReading
-    from crs_sim.world import World
+    from crs_py.scenario import Scenario
 
 
 @dataclass
@@ -76,7 +75,27 @@ class TickRecord:
         )
 
 
-Observer = Callable[["World", TickRecord], None]
+class WorldView(Protocol):
+    """The ground truth an observer is shown each tick: what any world (a
+    simulator's, a test rig's) offers. A simulator's world has more (a
+    :class:`crs_sim.world.World` has its PyBullet ``client``, ``X_WT``,
+    ``kb``...); an observer that needs those types its argument ``Any``."""
+
+    peak_contact_force_n: float
+    """The largest contact force so far, N."""
+
+    @property
+    def time_s(self) -> float:
+        """Time since the start, s."""
+
+    def insertion_depth_m(self) -> float:
+        """How deep the shaft bottom is below the hole mouth, m."""
+
+    def inserted(self) -> bool:
+        """Whether the shaft is at the bottom of the hole (ground truth)."""
+
+
+Observer = Callable[[WorldView, TickRecord], None]
 """Called every control tick with the world (ground truth) and the tick's record."""
 
 

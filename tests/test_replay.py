@@ -119,10 +119,11 @@ def _pixel(view: list[float], proj: list[float], p_W: np.ndarray, size: tuple[in
 def test_camera_frames_shaft_and_hole_and_close_up_shows_depth() -> None:
     from crs_sim.pybullet_robot import ArmKinematics
     from crs_sim.render import CLOSE_UP, Camera, render_final
+    from crs_py.kb import part_facts
     from crs_sim.world import ARM_JOINTS, World
 
     size = (480, 360)
-    world = World(Scenario())
+    world = World(Scenario(), kb=part_facts(Scenario()))
     try:
         view, proj = Camera().matrices(world.X_WT, size)
         start = world.X_WT @ translation(world.start_p_TTool_T)

@@ -6,6 +6,7 @@ import dataclasses
 
 import pytest
 
+from crs_py.kb import part_facts
 from crs_py.scenario import Scenario
 from crs_py.scripted import run_scripted
 from crs_py.trace import TickRecord
@@ -85,9 +86,10 @@ def test_time_limit_and_sensor_dropouts_end_runs_with_a_reason() -> None:
 
 def test_missing_the_hole_is_reported_from_ground_truth() -> None:
     """Part a's true pose is more than a hole width off along y: the shaft slides past."""
+    kb = part_facts(Scenario(pos_error_mm=(0.0, 15.0, 0.0)))
     for seed in range(100):
         sc = Scenario(seed=seed, pos_error_mm=(0.0, 15.0, 0.0))
-        world = World(sc)
+        world = World(sc, kb=kb)
         try:
             err_y = float(world.pos_error_T[1])
         finally:

@@ -99,7 +99,7 @@ def test_block_boxes_form_a_chamfered_square_hole() -> None:
 def test_world_builds_the_boxes_of_parts() -> None:
     """The world's block has one link per box of parts.block_boxes, at its place."""
     sc = Scenario(pos_error_mm=(0.0, 0.0, 0.0))
-    with World(sc) as world:
+    with World(sc, kb=part_facts(sc)) as world:
         boxes = block_boxes(world.spec)
         assert p.getNumJoints(world.block, physicsClientId=world.client) == len(boxes)
         X_TW = inverse(world.X_WT_true)
@@ -114,8 +114,9 @@ def test_world_builds_the_boxes_of_parts() -> None:
 def test_pose_error_is_seeded_bounded_and_only_in_the_true_pose() -> None:
     sc = Scenario(pos_error_mm=(2.0, 0.5, 0.3), seed=7)
     draws = []
+    kb = part_facts(sc)
     for seed in (7, 7, 8):
-        with World(dataclasses.replace(sc, seed=seed)) as world:
+        with World(dataclasses.replace(sc, seed=seed), kb=kb) as world:
             e = world.pos_error_T
             assert np.all(np.abs(e) <= np.array([2.0, 0.5, 0.3]) * 1e-3)
             # The nominal frame is the same for every seed; the true one is off by e along T.
@@ -128,7 +129,7 @@ def test_pose_error_is_seeded_bounded_and_only_in_the_true_pose() -> None:
 @pytest.mark.parametrize("rpy", [(0.0, 0.0, 0.0), (0.0, 30.0, 0.0), (0.0, 90.0, 0.0), (0.0, 45.0, 0.0), (20.0, 0.0, 30.0)])
 def test_every_fixture_orientation_is_reachable_at_the_approach_point(rpy: tuple[float, float, float]) -> None:
     sc = Scenario(fixture_rpy_deg=rpy, pos_error_mm=(0.0, 0.0, 0.0))
-    with World(sc) as world:
+    with World(sc, kb=part_facts(sc)) as world:
         X_TTool = inverse(world.X_WT) @ world.shaft_tool_pose_W()
         assert np.allclose(X_TTool[:3, 3], approach_point_T(world.kb), atol=1e-4)
         assert np.allclose(X_TTool[:3, :3], np.eye(3), atol=2e-3)  # shaft along the hole axis
@@ -137,7 +138,7 @@ def test_every_fixture_orientation_is_reachable_at_the_approach_point(rpy: tuple
 
 
 def test_world_steps_time_and_closes() -> None:
-    world = World(Scenario())
+    world = World(Scenario(), kb=part_facts(Scenario()))
     for _ in range(10):
         world.step()
     assert world.time_s == pytest.approx(10 / 1000.0)
@@ -154,7 +155,7 @@ def test_gui_without_a_display_is_a_clear_error(monkeypatch: pytest.MonkeyPatch)
     monkeypatch.delenv("DISPLAY", raising=False)
     monkeypatch.delenv("WAYLAND_DISPLAY", raising=False)
     with pytest.raises(SimError, match="display"):
-        World(Scenario(), gui=True)
+        World(Scenario(), gui=True, kb=part_facts(Scenario()))
 
 
 def test_display_available_reads_the_display_variables(monkeypatch: pytest.MonkeyPatch) -> None:

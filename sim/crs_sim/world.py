@@ -44,6 +44,7 @@ from crs_py.frames import (
     rpy_to_matrix,
     translation,
 )
+from crs_py.interfaces import PartFacts
 from crs_py.scenario import Scenario
 from crs_sim.display import display_available
 from crs_sim.parts import PartSpecs, approach_point_T, block_boxes, part_specs
@@ -138,9 +139,9 @@ class World:
         gui: Open a PyBullet GUI window instead of DIRECT.
         start_p_TTool_T: Start position of the tool in the nominal T (m);
             defaults to the knowledge base's ``approach`` landmark.
-        kb: The knowledge base's part facts for this scenario
-            (:func:`crs_py.kb.part_facts`); read from a Session of its own
-            when not given.
+        kb: The knowledge base's part facts for this scenario, plain data
+            (:data:`crs_py.interfaces.PartFacts`, built by the runtime with
+            :func:`crs_py.kb.part_facts`); the simulator never starts Prolog.
 
     Attributes:
         client: PyBullet client id.
@@ -162,12 +163,9 @@ class World:
         scenario: Scenario,
         gui: bool = False,
         start_p_TTool_T: tuple[float, float, float] | None = None,
-        kb: Mapping[str, Any] | None = None,
+        *,
+        kb: PartFacts,
     ) -> None:
-        if kb is None:
-            from crs_py.kb import part_facts
-
-            kb = part_facts(scenario)
         self.scenario = scenario
         self.kb = kb
         self.spec = part_specs(kb)
