@@ -467,11 +467,11 @@ class Session:
         recorder = None
         out_dir = None
         if out is not None:
-            from crs_py.cli import run_cmd
+            from crs_py import artefacts
 
-            out_dir = run_cmd.prepare_out(os.fspath(out))
+            out_dir = artefacts.prepare_out(os.fspath(out))
             limit = (config or SchedulerConfig()).task_time_limit_s
-            recorder = run_cmd.artefact_observer(scenario, limit)
+            recorder = artefacts.artefact_observer(scenario, limit)
             trace = True
             user_observer = observer
 
@@ -489,10 +489,10 @@ class Session:
         except UnknownSkillError as exc:
             raise self._with_known(exc) from None
         if out_dir is not None and recorder is not None:
-            from crs_py.cli import run_cmd
+            from crs_py import artefacts
 
-            report = run_cmd.run_report(task, "crs", chosen, result, scenario)
-            run_cmd.write_artefacts(out_dir, scenario, result, report, recorder)
+            report = artefacts.run_report(task, "crs", chosen, result, scenario)
+            artefacts.write_artefacts(out_dir, scenario, result, report, recorder)
         return result
 
     def check(

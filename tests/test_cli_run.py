@@ -151,7 +151,7 @@ def test_final_frame_redraws_the_runs_own_parts() -> None:
     a part parameter the scenario does not carry (the shaft length) survives."""
     import numpy as np
 
-    from crs_py.cli.run_cmd import _FinalFrameObserver
+    from crs_py.artefacts import FinalFrameObserver
     from crs_py.kb import apply_scenario
     from crs_py.scenario import Scenario
     from crs_py.session import Session
@@ -164,7 +164,7 @@ def test_final_frame_redraws_the_runs_own_parts() -> None:
         session.kb_set_param("peg_length_mm", 55.0)
         kb = session.kb()
     size = (96, 72)
-    observer = _FinalFrameObserver(FrameRecorder(every=1000, size=size), scenario)
+    observer = FinalFrameObserver(FrameRecorder(every=1000, size=size), scenario)
     with World(scenario, kb=kb) as world:
         assert world.spec.shaft_length_m == pytest.approx(0.055)
         for _ in range(5):

@@ -132,7 +132,7 @@ def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> lis
     import numpy as np
     from PIL import Image
 
-    from crs_py.cli.run_cmd import FINAL_SIZE, GIF_MAX_FRAMES, GIF_SIZE
+    from crs_py.artefacts import FINAL_SIZE, GIF_MAX_FRAMES, GIF_SIZE
 
     assert sorted(p.name for p in out.iterdir()) == [
         "final.png", "plot.png", "run.gif", "scenario.toml", "summary.json", "trace.jsonl"]
