@@ -25,14 +25,15 @@ import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
-
-import numpy as np
-from numpy.typing import NDArray
+from typing import TYPE_CHECKING, Any
 
 from crs_py.errors import ParameterError
 
-Mat = NDArray[np.float64]
+if TYPE_CHECKING:  # numpy only for the types: the command line imports this module without it
+    import numpy as np
+    from numpy.typing import NDArray
+
+    Mat = NDArray[np.float64]
 
 
 class Mode(str, enum.Enum):

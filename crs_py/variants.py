@@ -11,8 +11,9 @@ from collections.abc import Mapping
 from types import MappingProxyType
 
 from crs_py.errors import ParameterError
+from crs_py.interfaces import Variant
 
-VARIANTS: tuple[str, ...] = ("new", "legacy", "legacy_direct")
+VARIANTS: tuple[str, ...] = tuple(v.value for v in Variant)
 """The automaton variants: the paper's (``new``) and two readings of the earlier one [21]:
 ``legacy`` (the paper's text: direct jumps out of ``s`` only) and ``legacy_direct``
 (direct jumps out of every known state)."""
