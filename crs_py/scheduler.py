@@ -44,12 +44,13 @@ from crs_py.errors import (
 from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
 from crs_py.outcome import Outcome
-from crs_py.sensor import SensorReading, Tare
+from crs_py.interfaces import SensorReading
+from crs_py.sensor import Tare
 from crs_py.session import Session
 from crs_py.trace import Observer, RunResult, Step, TickRecord
 
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
     from crs_py.scenario import Scenario
 
 
@@ -577,7 +578,7 @@ def run_task(
         UnknownSkillError, ParameterError: Bad task or parameter (nothing moved).
     """
     from crs_py.kb import part_facts
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
     session.reduce(task)  # an unknown or malformed task: bad input, nothing built
     kb = part_facts(scenario, session)

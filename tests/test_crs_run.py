@@ -132,7 +132,7 @@ def _check_artefacts(out: Path, report: dict[str, Any], states: set[str]) -> lis
     import numpy as np
     from PIL import Image
 
-    from crs_py.cli.run_cmd import FINAL_SIZE, GIF_MAX_FRAMES, GIF_SIZE
+    from crs_py.artefacts import FINAL_SIZE, GIF_MAX_FRAMES, GIF_SIZE
 
     assert sorted(p.name for p in out.iterdir()) == [
         "final.png", "plot.png", "run.gif", "scenario.toml", "summary.json", "trace.jsonl"]
@@ -216,7 +216,7 @@ def test_believed_success_is_not_enough(session: Session) -> None:
     from crs_py.frames import pose_to_pq, translation
     from crs_py.kb import part_facts
     from crs_py.scheduler import Scheduler
-    from crs_sim.cell import Cell
+    from crs_py.rig import Cell
 
     scenario = Scenario(seed=3)
     facts = part_facts(scenario, session)
