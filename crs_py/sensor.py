@@ -124,6 +124,20 @@ class Tare:
 _MAD_TO_SIGMA = 1.4826
 
 
+def median_rows(data: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The median of each column of a 2-D float array with no NaN: ``np.median(data, axis=0)``.
+
+    The same numbers (the middle value, or the mean of the two middle ones)
+    without ``np.median``, whose first call imports ``numpy.ma`` (about
+    0.1 s of a run's start).
+    """
+    s = np.sort(data, axis=0)
+    n = s.shape[0]
+    if n % 2:
+        return s[n // 2].copy()
+    return (s[n // 2 - 1] + s[n // 2]) / 2.0
+
+
 class Sensor:
     """The Sensor process over one robot library.
 
@@ -214,8 +228,8 @@ class Sensor:
         if len(rows) < 5:
             raise SensorFault(f"taring got {len(rows)} readings in {ticks} ticks")
         data = np.array(rows)
-        bias = np.median(data, axis=0)
-        mad = np.median(np.abs(data[:, :3] - bias[:3]), axis=0)
+        bias = median_rows(data)
+        mad = median_rows(np.abs(data[:, :3] - bias[:3]))
         result = Tare(bias, float(np.max(mad) * _MAD_TO_SIGMA), len(rows))
         self._bias_S = bias
         self.tare_result = result

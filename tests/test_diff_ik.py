@@ -35,6 +35,23 @@ def _norms(e: tuple[float, ...]) -> tuple[float, float]:
     return float(np.linalg.norm(e[:3])), float(np.linalg.norm(e[3:]))
 
 
+def test_kinematic_urdf_gives_the_full_urdfs_kinematics_bit_for_bit(kin: ArmKinematics) -> None:
+    # The solver's arm has no meshes; its link states, Jacobians and IK are the mesh URDF's.
+    full = ArmKinematics(pr.ARM_URDF)
+    try:
+        assert "<mesh" not in pr.kinematic_urdf() and "<joint" in pr.kinematic_urdf()
+        rng = np.random.default_rng(7)
+        X = kin.fk(Q)
+        X[:3, 3] += (3e-3, -2e-3, 1e-3)  # a full solve, not one already at its answer
+        assert kin.solve(X, Q) == full.solve(X, Q)
+        for _ in range(20):
+            q = [float(v) for v in rng.uniform(-1.5, 1.5, 6)]
+            assert kin.pose(q) == full.pose(q)
+            assert np.array_equal(kin.jacobian(q), full.jacobian(q))
+    finally:
+        full.close()
+
+
 def test_jacobian_matches_finite_differences(kin: ArmKinematics) -> None:
     J = kin.jacobian(Q)
     pose0 = kin.pose(Q)

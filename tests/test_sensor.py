@@ -11,7 +11,7 @@ from crs_py.errors import ParameterError, SensorFault
 from crs_py.frames import TaskFrames, make_pose, rpy_to_matrix, translation
 from crs_py.robot import RobotLibrary
 from crs_py.scenario import Scenario
-from crs_py.sensor import Sensor, parse_key, quantise
+from crs_py.sensor import Sensor, median_rows, parse_key, quantise
 from crs_sim.cell import Cell
 
 
@@ -161,3 +161,10 @@ def test_free_space_reading_is_only_noise_for_every_fixture() -> None:
             assert np.allclose(r.F_Tool_T[:3], 0.0, atol=1e-3)
         finally:
             cell.close()
+
+
+def test_median_rows_is_numpys_median_bit_for_bit() -> None:
+    rng = np.random.default_rng(3)
+    for n in (1, 2, 5, 6, 40, 41):
+        data = rng.normal(0.0, 0.3, (n, 6)) + rng.integers(0, 3, (n, 6))  # ties too
+        assert np.array_equal(median_rows(data), np.median(data, axis=0)), n

@@ -23,6 +23,10 @@ order whatever happens, so runs with one seed see the same noise.
 from __future__ import annotations
 
 import math
+import os
+import re
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -94,18 +98,46 @@ def pose_error(target: PoseTuple, current: PoseTuple) -> tuple[float, float, flo
     return (tx - cx, ty - cy, tz - cz, 0.5 * (e21 - e12), 0.5 * (e02 - e20), 0.5 * (e10 - e01))
 
 
+def kinematic_urdf() -> str:
+    """The xArm6 URDF text (:data:`~crs_sim.world.ARM_URDF`) without its visual and collision meshes.
+
+    The links, joints and inertials are the URDF's own, so forward
+    kinematics, Jacobians and PyBullet's IK on it are bit for bit those of
+    the full URDF (``tests/test_diff_ik.py`` checks it); it loads in about
+    2 ms instead of 80-250 ms (the meshes).
+    """
+    text = (Path(pybullet_data.getDataPath()) / ARM_URDF).read_text()
+    return re.sub(r"<(visual|collision)>.*?</\1>", "", text, flags=re.S)
+
+
 class ArmKinematics:
     """Inverse and forward kinematics of the xArm6 on a private PyBullet client.
 
     The private arm's base is at the client's origin, so the solver works in
-    the arm base frame B.
+    the arm base frame B. It has no meshes (:func:`kinematic_urdf`): the
+    client only computes kinematics, it never simulates or renders.
+
+    Args:
+        urdf: The arm's URDF file (default: :func:`kinematic_urdf`, written to
+            a temporary file for the load).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, urdf: str | None = None) -> None:
         self.client = p.connect(p.DIRECT)
         cid = self.client
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
-        self.arm = p.loadURDF(ARM_URDF, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], useFixedBase=True, physicsClientId=cid)
+        if urdf is None:
+            fd, path = tempfile.mkstemp(suffix=".urdf", prefix="crs_xarm6_kin_")
+            try:
+                with os.fdopen(fd, "w") as f:
+                    f.write(kinematic_urdf())
+                self.arm = p.loadURDF(path, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], useFixedBase=True,
+                                      physicsClientId=cid)
+            finally:
+                os.unlink(path)
+        else:
+            self.arm = p.loadURDF(urdf, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], useFixedBase=True,
+                                  physicsClientId=cid)
         self.lower: list[float] = []
         self.upper: list[float] = []
         for j in ARM_JOINTS:
