@@ -399,10 +399,12 @@ class PyBulletRobot(RobotLibrary):
     def _draw(self) -> None:
         """Draw this tick's noise (always the same count of draws)."""
         rng = self.world.rng
-        self._noise = rng.normal(0.0, 1.0, 6).tolist()
+        # standard_normal(k) is normal(0.0, 1.0, k) (the same draws, 0 + 1 * x) without its
+        # loc/scale broadcasting.
+        self._noise = rng.standard_normal(6).tolist()
         self._spike_u, self._spike_axis, self._spike_sign = rng.random(), int(rng.integers(0, 3)), rng.random()
         self._drop_u = rng.random()
-        self._pose_eps = rng.normal(0.0, 1.0, 3).tolist()
+        self._pose_eps = rng.standard_normal(3).tolist()
 
     def _sense(self) -> Mat:
         """The flange pose ``X_WF``, read from the simulated arm once per tick.
@@ -504,11 +506,13 @@ class PyBulletRobot(RobotLibrary):
         set_motors, arm, joints, mode = p.setJointMotorControlArray, world.arm, self._joints, p.POSITION_CONTROL
         efforts, gains, cid = self._efforts, self._gains, world.client
         s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+        dq = [y - x for x, y in zip(q0, q1)]  # the same differences, once a tick
+        step = world.step
         for i in range(1, n + 1):
             a = i / n
-            set_motors(arm, joints, mode, targetPositions=[x + a * (y - x) for x, y in zip(q0, q1)],
+            set_motors(arm, joints, mode, targetPositions=[x + a * d for x, d in zip(q0, dq)],
                        forces=efforts, positionGains=gains, physicsClientId=cid)
-            world.step()
+            step()
             w0, w1, w2, w3, w4, w5 = world.last_wrench_W
             s0 += w0
             s1 += w1

@@ -373,12 +373,11 @@ class World:
         for cp in p.getContactPoints(bodyA=self.arm, linkIndexA=SHAFT_LINK, physicsClientId=self.client):
             # Normal along contactNormalOnB (B toward A = onto the shaft); PyBullet
             # reports the friction forces with the sign of their action on B.
-            n, fn = cp[7], cp[9]
-            d1, f1, d2, f2 = cp[11], cp[10], cp[13], cp[12]
-            gx = fn * n[0] - f1 * d1[0] - f2 * d2[0]
-            gy = fn * n[1] - f1 * d1[1] - f2 * d2[1]
-            gz = fn * n[2] - f1 * d1[2] - f2 * d2[2]
-            rx, ry, rz = cp[5]
+            # (One unpacking of the point's 14 fields instead of 13 subscripts.)
+            _, _, _, _, _, (rx, ry, rz), _, (n0, n1, n2), _, fn, f1, (a0, a1, a2), f2, (b0, b1, b2) = cp
+            gx = fn * n0 - f1 * a0 - f2 * b0
+            gy = fn * n1 - f1 * a1 - f2 * b1
+            gz = fn * n2 - f1 * a2 - f2 * b2
             fx, fy, fz = fx + gx, fy + gy, fz + gz
             tx += ry * gz - rz * gy
             ty += rz * gx - rx * gz
