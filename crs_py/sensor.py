@@ -303,16 +303,18 @@ class Sensor:
                     f" (max_dropout_ticks={self._max_dropouts})"
                 )
             F_T = self._last_F.copy()
+            F_list = F_T.tolist()
         else:
             w = np.asarray(raw, dtype=float).tolist()
             if not all(map(math.isfinite, w)):
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
             bias = self._bias_S.tolist()
-            F_T = np.array(self._wrench_T([a - b for a, b in zip(w, bias)], X_BTool, X_TTool))
-            self._last_F = F_T.copy()
+            F_list = self._wrench_T([a - b for a, b in zip(w, bias)], X_BTool, X_TTool)
+            F_T = np.array(F_list)
+            self._last_F = np.array(F_list)
         qual: dict[str, str] = {}
-        F_list, p_list = F_T.tolist(), p.tolist()
+        p_list = p.tolist()
         for key, i, is_force, lo, hi in self._slots:
             if is_force and not valid:
                 qual[key] = self._last_q.get(key, quantise(F_list[i], lo, hi))
