@@ -133,9 +133,8 @@ def median_rows(data: NDArray[np.float64]) -> NDArray[np.float64]:
     """
     s = np.sort(data, axis=0)
     n = s.shape[0]
-    if n % 2:
-        return s[n // 2].copy()
-    return (s[n // 2 - 1] + s[n // 2]) / 2.0
+    mid: NDArray[np.float64] = s[n // 2].copy() if n % 2 else (s[n // 2 - 1] + s[n // 2]) / 2.0
+    return mid
 
 
 class Sensor:
