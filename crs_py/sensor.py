@@ -93,6 +93,19 @@ class Tare:
 _MAD_TO_SIGMA = 1.4826
 
 
+def median_rows(data: NDArray[np.float64]) -> NDArray[np.float64]:
+    """The median of each column of a 2-D float array with no NaN: ``np.median(data, axis=0)``.
+
+    The same numbers (the middle value, or the mean of the two middle ones)
+    without ``np.median``, whose first call imports ``numpy.ma`` (about
+    0.1 s of a run's start).
+    """
+    s = np.sort(data, axis=0)
+    n = s.shape[0]
+    mid: NDArray[np.float64] = s[n // 2].copy() if n % 2 else (s[n // 2 - 1] + s[n // 2]) / 2.0
+    return mid
+
+
 class Sensor:
     """The Sensor process over one robot library.
 
@@ -183,8 +196,8 @@ class Sensor:
         if len(rows) < 5:
             raise SensorFault(f"taring got {len(rows)} readings in {ticks} ticks")
         data = np.array(rows)
-        bias = np.median(data, axis=0)
-        mad = np.median(np.abs(data[:, :3] - bias[:3]), axis=0)
+        bias = median_rows(data)
+        mad = median_rows(np.abs(data[:, :3] - bias[:3]))
         result = Tare(bias, float(np.max(mad) * _MAD_TO_SIGMA), len(rows))
         self._bias_S = bias
         self.tare_result = result
@@ -258,16 +271,18 @@ class Sensor:
                     f" (max_dropout_ticks={self._max_dropouts})"
                 )
             F_T = self._last_F.copy()
+            F_list = F_T.tolist()
         else:
             w = np.asarray(raw, dtype=float).tolist()
             if not all(map(math.isfinite, w)):
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
             bias = self._bias_S.tolist()
-            F_T = np.array(self._wrench_T([a - b for a, b in zip(w, bias)], X_BTool, X_TTool))
-            self._last_F = F_T.copy()
+            F_list = self._wrench_T([a - b for a, b in zip(w, bias)], X_BTool, X_TTool)
+            F_T = np.array(F_list)
+            self._last_F = np.array(F_list)
         qual: dict[str, str] = {}
-        F_list, p_list = F_T.tolist(), p.tolist()
+        p_list = p.tolist()
         for key, i, is_force, lo, hi in self._slots:
             if is_force and not valid:
                 qual[key] = self._last_q.get(key, quantise(F_list[i], lo, hi))

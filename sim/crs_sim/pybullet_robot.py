@@ -23,6 +23,10 @@ order whatever happens, so runs with one seed see the same noise.
 from __future__ import annotations
 
 import math
+import os
+import re
+import tempfile
+from pathlib import Path
 
 import numpy as np
 import pybullet as p
@@ -94,18 +98,46 @@ def pose_error(target: PoseTuple, current: PoseTuple) -> tuple[float, float, flo
     return (tx - cx, ty - cy, tz - cz, 0.5 * (e21 - e12), 0.5 * (e02 - e20), 0.5 * (e10 - e01))
 
 
+def kinematic_urdf() -> str:
+    """The xArm6 URDF text (:data:`~crs_sim.world.ARM_URDF`) without its visual and collision meshes.
+
+    The links, joints and inertials are the URDF's own, so forward
+    kinematics, Jacobians and PyBullet's IK on it are bit for bit those of
+    the full URDF (``tests/test_diff_ik.py`` checks it); it loads in about
+    2 ms instead of 80-250 ms (the meshes).
+    """
+    text = (Path(pybullet_data.getDataPath()) / ARM_URDF).read_text()
+    return re.sub(r"<(visual|collision)>.*?</\1>", "", text, flags=re.S)
+
+
 class ArmKinematics:
     """Inverse and forward kinematics of the xArm6 on a private PyBullet client.
 
     The private arm's base is at the client's origin, so the solver works in
-    the arm base frame B.
+    the arm base frame B. It has no meshes (:func:`kinematic_urdf`): the
+    client only computes kinematics, it never simulates or renders.
+
+    Args:
+        urdf: The arm's URDF file (default: :func:`kinematic_urdf`, written to
+            a temporary file for the load).
     """
 
-    def __init__(self) -> None:
+    def __init__(self, urdf: str | None = None) -> None:
         self.client = p.connect(p.DIRECT)
         cid = self.client
         p.setAdditionalSearchPath(pybullet_data.getDataPath(), physicsClientId=cid)
-        self.arm = p.loadURDF(ARM_URDF, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], useFixedBase=True, physicsClientId=cid)
+        if urdf is None:
+            fd, path = tempfile.mkstemp(suffix=".urdf", prefix="crs_xarm6_kin_")
+            try:
+                with os.fdopen(fd, "w") as f:
+                    f.write(kinematic_urdf())
+                self.arm = p.loadURDF(path, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], useFixedBase=True,
+                                      physicsClientId=cid)
+            finally:
+                os.unlink(path)
+        else:
+            self.arm = p.loadURDF(urdf, [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0], useFixedBase=True,
+                                  physicsClientId=cid)
         self.lower: list[float] = []
         self.upper: list[float] = []
         for j in ARM_JOINTS:
@@ -367,10 +399,12 @@ class PyBulletRobot(RobotLibrary):
     def _draw(self) -> None:
         """Draw this tick's noise (always the same count of draws)."""
         rng = self.world.rng
-        self._noise = rng.normal(0.0, 1.0, 6).tolist()
+        # standard_normal(k) is normal(0.0, 1.0, k) (the same draws, 0 + 1 * x) without its
+        # loc/scale broadcasting.
+        self._noise = rng.standard_normal(6).tolist()
         self._spike_u, self._spike_axis, self._spike_sign = rng.random(), int(rng.integers(0, 3)), rng.random()
         self._drop_u = rng.random()
-        self._pose_eps = rng.normal(0.0, 1.0, 3).tolist()
+        self._pose_eps = rng.standard_normal(3).tolist()
 
     def _sense(self) -> Mat:
         """The flange pose ``X_WF``, read from the simulated arm once per tick.
@@ -472,11 +506,13 @@ class PyBulletRobot(RobotLibrary):
         set_motors, arm, joints, mode = p.setJointMotorControlArray, world.arm, self._joints, p.POSITION_CONTROL
         efforts, gains, cid = self._efforts, self._gains, world.client
         s0 = s1 = s2 = s3 = s4 = s5 = 0.0
+        dq = [y - x for x, y in zip(q0, q1)]  # the same differences, once a tick
+        step = world.step
         for i in range(1, n + 1):
             a = i / n
-            set_motors(arm, joints, mode, targetPositions=[x + a * (y - x) for x, y in zip(q0, q1)],
+            set_motors(arm, joints, mode, targetPositions=[x + a * d for x, d in zip(q0, dq)],
                        forces=efforts, positionGains=gains, physicsClientId=cid)
-            world.step()
+            step()
             w0, w1, w2, w3, w4, w5 = world.last_wrench_W
             s0 += w0
             s1 += w1
