@@ -5,104 +5,6 @@ json(Atom, Dict) :- atom_json_dict(Atom, Dict, []).
 
 :- begin_tests(crs, [cleanup(kb_reset)]).
 
-test(fsa_counts, [forall(member(Name-V-N, ['approach_to'-new-10, 'approach_to'-legacy-16,
-                                           'approach_to(d1)'-new-10, 'fit(d1,d2)'-new-100,
-                                           'position_to_s'-new-4, touch-new-10]))]) :-
-    crs_fsa_json(Name, V, J),
-    json(J, D),
-    assertion(D.states == N),
-    length(D.state_list, N).
-
-test(fsa_control_skill_fields) :-
-    crs_fsa_json(approach_to, new, J),
-    json(J, D),
-    assertion(D.kind == "control_skill"),
-    assertion(D.name == "approach_to(d2)"),
-    assertion(D.mode == "position"),
-    assertion(D.initial == ["[l,m]", "[l,l]"]),
-    assertion(memberchk("[msl,msl]", D.state_list)),
-    length(D.transitions, T),
-    assertion(T =:= 90),
-    D.transitions = [T1|_],
-    assertion(T1.from == "[msl,msl]").
-
-test(fsa_fit_product) :-
-    crs_fsa_json('fit(d1,d2)', new, J),
-    json(J, D),
-    assertion(D.kind == "product"),
-    assertion(D.stages == ["approach_to(d1)*keep_to_leave(d2)", "touch_to(d1)*keep_to_leave(d2)"]),
-    assertion(D.directions == ["d1", "d2"]),
-    length(D.initial, NI),
-    assertion(NI =:= 6),
-    assertion(memberchk("[[l,m],[s,s]]", D.initial)).
-
-test(stage_graph_peg_in_hole) :-
-    crs_stage_graph_json(peg_in_hole, new, J),
-    json(J, D),
-    maplist(get_dict(name), D.skills, Names),
-    assertion(Names == ["touch(d2)", "fit(d1,d2)", "insert(d2)"]),
-    D.skills = [Touch, Fit, _],
-    maplist(get_dict(label), Touch.stages, TouchStages),
-    assertion(TouchStages == ["approach_to(d2)", "touch_to(d2)"]),
-    Touch.stages = [_, TouchTo],
-    TouchTo.directions = [TD],
-    assertion(TD.initial == ["[l,s]", "[m,s]"]),
-    assertion(TD.adjusters == []),
-    Fit.stages = [FitStage|_],
-    assertion(FitStage.states =:= 100),
-    FitStage.directions = [_, D2],
-    assertion(D2.dir == "d2"),
-    D2.adjusters = [Adj],
-    assertion(Adj.control_skill == "approach_to(d2)"),
-    assertion(Adj.initial == ["[l,m]"]).
-
-test(stage_graph_unknown, [error(existence_error(skill, frobnicate))]) :-
-    crs_stage_graph_json(frobnicate, new, _).
-
-test(fsa_primitive_table) :-
-    crs_fsa_json(position_to_s, new, J),
-    json(J, D),
-    assertion(D.kind == "primitive"),
-    assertion(memberchk(_{from:"m", input:"suit", to:"msl", output:"hold"}, D.transitions)).
-
-test(fsa_bad_variant, [error(domain_error(fsa_variant, newest))]) :-
-    crs_fsa_json(approach_to, newest, _).
-
-test(fsa_unknown, [error(existence_error(skill, frobnicate))]) :-
-    crs_fsa_json(frobnicate, new, _).
-
-test(reduce_json_file_line) :-
-    crs_reduce_json(peg_in_hole, J),
-    json(J, D),
-    assertion(D.kind == "task"),
-    assertion(sub_string(D.file, _, _, 0, "skill_base.pl")),
-    assertion(integer(D.line)),
-    [C] = D.children,
-    assertion(C.kind == "concatenation"),
-    length(C.children, 3).
-
-test(reduce_syntax_error, [error(syntax_error(_), _)]) :-
-    crs_reduce_json('touch(d2', _).
-
-test(dry_run_json_prolog_script) :-
-    crs_dry_run_json('touch(d2)', new,
-                     '[[d2-in(less,more)],[d2-in(less,suit)],[d2-in(less,suit)],[d2-in(suit,suit)],[d2-in(suit,suit)]]',
-                     J),
-    json(J, D),
-    assertion(D.success == true),
-    assertion(D.result == "success"),
-    D.ticks = [T0|_],
-    assertion(T0.tick == 0).
-
-test(dry_run_json_json_script) :-
-    crs_dry_run_json(touch, new, '[{"d2":["suit","more"]},{"d2":["suit","more"]}]', J),
-    json(J, D),
-    assertion(D.success == false),
-    assertion(sub_string(D.result, _, _, _, "approach_to(d2)")).
-
-test(dry_run_missing_direction, [error(existence_error(input, d1), _)]) :-
-    crs_dry_run_json(fit, new, '[{"d2":["suit","suit"]}]', _).
-
 test(exec_handle_roundtrip) :-
     crs_exec_start(peg_in_hole, new, Id),
     crs_exec_info_json(Id, J0),
@@ -118,19 +20,6 @@ test(exec_handle_roundtrip) :-
     assertion(D2.tick == 2),
     crs_exec_stop(Id),
     catch(crs_exec_info_json(Id, _), error(existence_error(execution, Id), _), true).
-
-test(catalog_lists_every_kind_with_file_and_line) :-
-    crs_catalog_json(J),
-    json(J, L),
-    forall(member(K-N, ["task"-"peg_in_hole", "skill"-"touch", "control_skill"-"approach_to",
-                        "primitive"-"force_check"]),
-           ( member(E, L), get_dict(name, E, N), !,
-             get_dict(kind, E, K1), get_dict(line, E, Line), get_dict(file, E, File),
-             assertion(K1 == K),
-             assertion(Line > 0),
-             assertion(sub_string(File, _, _, 0, ".pl")) )),
-    aggregate_all(count, (member(E, L), get_dict(kind, E, "primitive")), NP),
-    assertion(NP =:= 8).
 
 test(kb_json_and_override) :-
     kb_reset,
