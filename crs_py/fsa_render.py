@@ -3,9 +3,11 @@
 The input is the decoded JSON of ``crs_fsa_json/3`` (see
 :meth:`crs_py.session.Session.fsa`): ``states`` (count), ``state_list``,
 ``transitions`` (list of {from, input, to, output}), ``initial``,
-``success``, ``fail`` and descriptive fields. States, inputs and outputs may
-be atoms (``"msl"``) or nested lists (``["l", "m"]`` for ``[F,P]``); both
-are drawn as Prolog-style text.
+``success``, ``fail`` and descriptive fields. States, inputs and outputs are
+structured: atoms (``"msl"``) or nested lists (``["l", "m"]`` for ``[F,P]``,
+``[["l", "m"], ["s", "s"]]`` for a product state); they are drawn as
+Prolog-style text (:func:`label`) and grouped by their structure, never by
+parsing that text.
 
 The picture follows the paper's Fig. 3(b), 5 and 6: states are circles
 named by their state (``[Force, Position]`` for a control skill), edges are
@@ -54,17 +56,22 @@ def label(value: Any) -> str:
     return str(value)
 
 
-def _states(fsa: Mapping[str, Any]) -> list[str]:
+def _state_values(fsa: Mapping[str, Any]) -> dict[str, Any]:
+    """Every state, listed or met in a transition, in order: its label -> its value."""
+    values: dict[str, Any] = {}
     listed = fsa.get("state_list")
-    names: list[str] = []
     if isinstance(listed, list):
-        names = [label(s) for s in listed]
+        for s in listed:
+            values.setdefault(label(s), s)
     for tr in _transitions(fsa):
         for key in ("from", "to"):
-            name = label(tr[key])
-            if name not in names:
-                names.append(name)
-    return names
+            values.setdefault(label(tr[key]), tr[key])
+    return values
+
+
+def _states(fsa: Mapping[str, Any]) -> list[str]:
+    """The labels of every state (see :func:`_state_values`)."""
+    return list(_state_values(fsa))
 
 
 def _transitions(fsa: Mapping[str, Any]) -> list[Mapping[str, Any]]:
@@ -158,7 +165,8 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
             default: when the automaton has more than :data:`BIG_STATES`
             states.
     """
-    states = _states(fsa)
+    values = _state_values(fsa)
+    states = list(values)
     transitions = _transitions(fsa)
     initial = set(_set(fsa, "initial"))
     success = set(_set(fsa, "success"))
@@ -175,7 +183,7 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
     elif mode:
         title += f"  mode: {mode}"
     title += f"  {len(states)} states, {len(transitions)} transitions"
-    groups = _clusters(fsa, states) if big else {}
+    groups = _clusters(values) if big else {}
     directions = fsa.get("directions")
     dirs = [str(d) for d in directions] if isinstance(directions, list) else []
     out = [
@@ -210,14 +218,14 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
             out.append(f"  subgraph cluster_{i} {{")
             out.append(f"    label={_q(f'{first} = {key}')}; style=rounded; color=gray;")
             out.append("    rank=same;")
-            out += [f"    {node(m, _rest(m))}" for m in members]
+            out += [f"    {node(m, _rest(values[m]))}" for m in members]
             out.append("  }")
         anchors = [members[0] for members in groups.values()]
         out += [f"  {ids[a]} -> {ids[b]} [style=invis];" for a, b in zip(anchors, anchors[1:])]
     else:
         out += [f"  {node(name)}" for name in states]
 
-    start = _start_state(states)
+    start = _start_state(values)
     if start is not None:
         out.append("  start [shape=point, width=0.12, fillcolor=black, label=\"\"];")
         out.append(f"  start -> {ids[start]} [label=\"start\", penwidth=2];")
@@ -256,7 +264,7 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
                 f"label={_q(f'×{count}')}];"
             )
 
-    pairs = any(name.startswith("[") for name in states)
+    pairs = any(isinstance(v, (list, tuple)) for v in values.values())
     legend = [
         "<TABLE BORDER=\"0\" CELLBORDER=\"1\" CELLSPACING=\"0\" CELLPADDING=\"4\">",
         "<TR><TD COLSPAN=\"2\"><B>legend</B></TD></TR>",
@@ -294,10 +302,18 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
     return "\n".join(out) + "\n"
 
 
-def _start_state(states: Sequence[str]) -> str | None:
-    """The start state among ``states``: ``msl``, ``[msl,msl]`` or its product."""
-    for name in states:
-        if name.replace("msl", "").strip("[],") == "":
+def _leaves(value: Any) -> list[Any]:
+    """The atoms of a state, input or output, in order (``[[l,m],[s,s]]`` -> l, m, s, s)."""
+    if isinstance(value, (list, tuple)):
+        return [leaf for v in value for leaf in _leaves(v)]
+    return [value]
+
+
+def _start_state(values: Mapping[str, Any]) -> str | None:
+    """The label of the start state: ``msl``, ``[msl,msl]`` or its product."""
+    for name, value in values.items():
+        leaves = _leaves(value)
+        if leaves and all(leaf == "msl" for leaf in leaves):
             return name
     return None
 
@@ -315,24 +331,33 @@ def _edge_text(labels: Sequence[str]) -> str:
     return "\n".join(lines)
 
 
-def _rest(state: str) -> str:
-    """A product state without its first pair: ``[[l,m],[s,s]]`` -> ``[s,s]``."""
-    rest = state[state.index("]") + 1 : -1].lstrip(",")
-    return rest if rest.count("[") > 1 else rest or state
+def _rest(state: Any) -> str:
+    """A product state without its first pair: ``[[l,m],[s,s]]`` -> ``[s,s]``.
+
+    More pairs are shown comma-separated (``[s,s],[m,m]``).
+    """
+    rest = list(state[1:])
+    return ",".join(label(r) for r in rest) or label(state)
 
 
-def _clusters(fsa: Mapping[str, Any], states: Sequence[str]) -> dict[str, list[str]]:
-    """Group product states by the first direction's state.
+def _is_product_state(value: Any) -> bool:
+    """A state of a product across directions: a non-empty list of lists."""
+    return (isinstance(value, (list, tuple)) and len(value) > 0
+            and all(isinstance(v, (list, tuple)) for v in value))
+
+
+def _clusters(values: Mapping[str, Any]) -> dict[str, list[str]]:
+    """Group product states (label -> value) by the first direction's state.
 
     States of a product across directions are lists of per-direction
-    ``[F,P]`` pairs, ``[[l,m],[s,s]]`` (as lists or as that text); the key of
-    a group is the first pair. Other automata are not grouped.
+    ``[F,P]`` pairs, ``[["l", "m"], ["s", "s"]]``; the key of a group is the
+    label of the first pair. Other automata are not grouped.
     """
     groups: dict[str, list[str]] = defaultdict(list)
-    for state in states:
-        if not state.startswith("[[") or "]" not in state:
+    for name, value in values.items():
+        if not _is_product_state(value):
             return {}
-        groups[state[1 : state.index("]") + 1]].append(state)
+        groups[label(value[0])].append(name)
     return dict(groups) if len(groups) > 1 else {}
 
 
@@ -412,21 +437,26 @@ def graph_stages(graph: Mapping[str, Any]) -> list[tuple[str, Mapping[str, Any]]
 
 def _dir_sets(stage: Mapping[str, Any], key: str) -> str:
     """``d1 ∈ [l,s] [m,s]`` lines: the set ``key`` of each direction of a stage."""
-    return "\n".join(f"{d['dir']} ∈ {' '.join(d[key])}" for d in stage["directions"] if d[key])
+    return "\n".join(f"{d['dir']} ∈ {_labels(d[key])}" for d in stage["directions"] if d[key])
 
 
 def _goal_text(goal: Sequence[Sequence[Mapping[str, Any]]]) -> str:
     """A skill's goal: alternatives on their own lines, ``or`` between them."""
-    alts = [", ".join(f"{i['dir']} ∈ {' '.join(i['states'])}" for i in alt) for alt in goal]
+    alts = [", ".join(f"{i['dir']} ∈ {_labels(i['states'])}" for i in alt) for alt in goal]
     return "\nor ".join(alts)
 
 
+def _labels(states: Sequence[Any]) -> str:
+    """The labels of a set of states, space-separated: ``[l,s] [m,s]``."""
+    return " ".join(label(s) for s in states)
+
+
 def _unadjusted_fail(direction: Mapping[str, Any]) -> list[str]:
-    """Fail states of a direction that no adjuster takes (first adjuster wins)."""
+    """Labels of the fail states of a direction that no adjuster takes (first adjuster wins)."""
     taken: set[str] = set()
     for adj in direction.get("adjusters", []):
-        taken |= set(adj["initial"])
-    return [s for s in direction["fail"] if s not in taken]
+        taken |= {label(s) for s in adj["initial"]}
+    return [label(s) for s in direction["fail"] if label(s) not in taken]
 
 
 def stage_stats(graph: Mapping[str, Any]) -> dict[str, Any]:
@@ -549,10 +579,10 @@ def stage_graph_dot(graph: Mapping[str, Any]) -> str:
                     a = f"{node}_a{d['dir']}{j}"
                     out.append(f"  {node} -> {a} [color={_q(_ADJUST_COLOR)}, "
                                f"fontcolor={_q(_ADJUST_COLOR)}, style=dashed, label="
-                               f"{_q('adjust' + chr(10) + d['dir'] + ' ∈ ' + ' '.join(adj['initial']))}];")
+                               f"{_q('adjust' + chr(10) + d['dir'] + ' ∈ ' + _labels(adj['initial']))}];")
                     out.append(f"  {a} -> {node} [color={_q(_ADJUST_COLOR)}, "
                                f"fontcolor={_q(_ADJUST_COLOR)}, style=dashed, constraint=false, label="
-                               f"{_q('resume' + chr(10) + d['dir'] + ' ∈ ' + ' '.join(adj['success']))}];")
+                               f"{_q('resume' + chr(10) + d['dir'] + ' ∈ ' + _labels(adj['success']))}];")
         prev_done = f"{sid}_ok"
     if prev_done is not None:
         out.append(f"  done [shape=doublecircle, style=filled, fillcolor={_q(_SUCCESS_FILL)}, "

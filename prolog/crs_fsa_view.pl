@@ -28,7 +28,9 @@ with crs_text:text_term/2, a bare skill name getting default directions.
 %   product of approach_to(d1) x keep_to_leave(d2)). Keys: name, variant,
 %   kind (primitive|control_skill|product), states (count), state_list,
 %   transitions [{from,input,to,output}], initial, success, fail, mode,
-%   directions, stages, skills, state_format.
+%   directions, stages, skills, state_format. States, inputs and outputs
+%   are structured (state_json/2): `"msl"`, `["l","m"]` for `[F,P]`,
+%   `[["l","m"],["s","s"]]` for a product state; names are term text.
 
 crs_fsa_json(NameText, Variant, Json) :-
     check_variant(Variant),
@@ -51,7 +53,7 @@ crs_fsa_json(NameText, Variant, Json) :-
 
 primitive_json(Term, Prim, Quantity, Target, Variant, Dict) :-
     primitive_automaton(Variant, Prim, States, Ts),
-    maplist(state_text, States, StateList),
+    maplist(state_json, States, StateList),
     maplist(prim_transition_json, Ts, TJs),
     length(States, N),
     term_text(Term, Name),
@@ -63,11 +65,11 @@ primitive_json(Term, Prim, Quantity, Target, Variant, Dict) :-
 %!  prim_transition_json(+Transition, -Dict) is det.
 %
 %   Dict `{from, input, to, output}` of a primitive's transition
-%   `t(S0, Input, S, Output)`, the states as text.
+%   `t(S0, Input, S, Output)`, the states as by state_json/2.
 
 prim_transition_json(t(S0, I, S, O), _{from: F, input: I, to: T, output: O}) :-
-    state_text(S0, F),
-    state_text(S, T).
+    state_json(S0, F),
+    state_json(S, T).
 
 %!  process_json(+Process, +Variant, -Dict) is det.
 %
@@ -123,7 +125,7 @@ process_json(Process, Variant, Dict) :-
 %   and each stage `{label, states, transitions, directions}`: the size
 %   of the stage's reachable product automaton and per direction
 %   `{dir, control_skill, mode, initial, success, fail, adjusters}`, the
-%   states as `[F,P]` text; `adjusters` are the adjustment control skills
+%   states `[F,P]` as lists `["l","m"]` (state_json/2); `adjusters` are the adjustment control skills
 %   `{control_skill, initial, success}` of that direction whose initial
 %   set meets the direction's fail set (only in stages of two or more
 %   directions, where the executor adjusts).
@@ -160,7 +162,7 @@ goal_alt_json(Alt, Items) :-
 %   Dict `{dir, states}` of the goal item `Dir-States`.
 
 goal_item_json(D-States, _{dir: D, states: Ts}) :-
-    maplist(state_text, States, Ts).
+    maplist(state_json, States, Ts).
 
 %!  stage_graph_json(+Variant, +Stage, -Dict) is det.
 %
@@ -184,9 +186,9 @@ stage_graph_json(Variant, stage(Label, Dirs), Dict) :-
 
 dir_graph_json(ND, D-cs(CS, _, Mode, I, S, F), Dict) :-
     term_text(CS, CST),
-    maplist(state_text, I, IT),
-    maplist(state_text, S, ST),
-    maplist(state_text, F, FT),
+    maplist(state_json, I, IT),
+    maplist(state_json, S, ST),
+    maplist(state_json, F, FT),
     (   ND > 1
     ->  findall(A, adjuster_json(D, F, A), As)
     ;   As = []
@@ -208,8 +210,8 @@ adjuster_json(D, Fail, _{control_skill: AT, initial: IT, success: ST}) :-
     intersection(I, Fail, Meet),
     Meet \== [],
     term_text(ACS, AT),
-    maplist(state_text, Meet, IT),
-    maplist(state_text, S, ST).
+    maplist(state_json, Meet, IT),
+    maplist(state_json, S, ST).
 
 %!  stage_label_text(+Stage, -Text) is det.
 %
@@ -231,16 +233,31 @@ entry_prims(cs(_, Prims, _, _, _, _), Prims).
 
 entry_mode_pair(D, cs(_, _, Mode, _, _, _), D-Mode).
 
-%!  show_state(+Unwrap, +State, -Text) is det.
+%!  show_state(+Unwrap, +State, -Json) is det.
 %
-%   Text of State (see state_text/2); with Unwrap `true` a one-element
+%   Json of State (see state_json/2); with Unwrap `true` a one-element
 %   list `[S]` is shown as S alone.
 
-show_state(true, [S], T) :-
+show_state(true, [S], J) :-
     !,
-    state_text(S, T).
-show_state(_, S, T) :-
-    state_text(S, T).
+    state_json(S, J).
+show_state(_, S, J) :-
+    state_json(S, J).
+
+%!  state_json(+State, -Json) is det.
+%
+%   Json of a state, input or output as structured data: an atom as a
+%   string (`"msl"`), a list as a list of the same (`[l,m]` as
+%   `["l","m"]`, a product state `[[l,m],[s,s]]` as a list of pairs), so
+%   that no reader has to parse term text.
+
+state_json(S, J) :-
+    (   is_list(S)
+    ->  maplist(state_json, S, J)
+    ;   atom(S)
+    ->  atom_string(S, J)
+    ;   J = S
+    ).
 
 %!  product_transition_json(+Unwrap, +Transition, -Dict) is det.
 %

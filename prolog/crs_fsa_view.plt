@@ -20,12 +20,13 @@ test(fsa_control_skill_fields) :-
     assertion(D.kind == "control_skill"),
     assertion(D.name == "approach_to(d2)"),
     assertion(D.mode == "position"),
-    assertion(D.initial == ["[l,m]", "[l,l]"]),
-    assertion(memberchk("[msl,msl]", D.state_list)),
+    assertion(D.initial == [["l","m"], ["l","l"]]),
+    assertion(memberchk(["msl","msl"], D.state_list)),
     length(D.transitions, T),
     assertion(T =:= 90),
     D.transitions = [T1|_],
-    assertion(T1.from == "[msl,msl]").
+    assertion(T1.from == ["msl","msl"]),
+    assertion(is_list(T1.input)).
 
 test(fsa_fit_product) :-
     crs_fsa_json('fit(d1,d2)', new, J),
@@ -35,7 +36,7 @@ test(fsa_fit_product) :-
     assertion(D.directions == ["d1", "d2"]),
     length(D.initial, NI),
     assertion(NI =:= 6),
-    assertion(memberchk("[[l,m],[s,s]]", D.initial)).
+    assertion(memberchk([["l","m"],["s","s"]], D.initial)).
 
 test(stage_graph_peg_in_hole) :-
     crs_stage_graph_json(peg_in_hole, new, J),
@@ -47,7 +48,7 @@ test(stage_graph_peg_in_hole) :-
     assertion(TouchStages == ["approach_to(d2)", "touch_to(d2)"]),
     Touch.stages = [_, TouchTo],
     TouchTo.directions = [TD],
-    assertion(TD.initial == ["[l,s]", "[m,s]"]),
+    assertion(TD.initial == [["l","s"], ["m","s"]]),
     assertion(TD.adjusters == []),
     Fit.stages = [FitStage|_],
     assertion(FitStage.states =:= 100),
@@ -55,10 +56,19 @@ test(stage_graph_peg_in_hole) :-
     assertion(D2.dir == "d2"),
     D2.adjusters = [Adj],
     assertion(Adj.control_skill == "approach_to(d2)"),
-    assertion(Adj.initial == ["[l,m]"]).
+    assertion(Adj.initial == [["l","m"]]),
+    Fit.goal = [[G|_]|_],
+    assertion(is_list(G.states)),
+    G.states = [GS|_],
+    assertion(is_list(GS)).
 
 test(stage_graph_unknown, [error(existence_error(skill, frobnicate))]) :-
     crs_stage_graph_json(frobnicate, new, _).
+
+test(state_json, [forall(member(S-J, [msl-"msl", [l,m]-["l","m"],
+                                      [[l,m],[s,s]]-[["l","m"],["s","s"]]]))]) :-
+    crs_fsa_view:state_json(S, J0),
+    assertion(J0 == J).
 
 test(fsa_primitive_table) :-
     crs_fsa_json(position_to_s, new, J),
