@@ -1,5 +1,8 @@
 """Graphviz pictures and text summaries of automata (``crs fsa show|stats``).
 
+The dot text is built with the ``graphviz`` package (quoting and escaping
+are its job); :func:`render` runs Graphviz's ``dot`` on it with a timeout.
+
 The input is the decoded JSON of ``crs_fsa_json/3`` (see
 :meth:`crs_py.session.Session.fsa`): ``states`` (count), ``state_list``,
 ``transitions`` (list of {from, input, to, output}), ``initial``,
@@ -33,6 +36,8 @@ import shutil
 import subprocess
 from collections import defaultdict
 from typing import Any, Mapping, Sequence
+
+import graphviz
 
 from crs_py.errors import CrsError, ParameterError
 
@@ -150,14 +155,23 @@ def stats_text(fsa: Mapping[str, Any]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _q(text: str) -> str:
-    """A dot string literal; newlines in text become dot line breaks."""
-    escaped = text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n")
-    return f'"{escaped}"'
+def _t(text: str) -> str:
+    """Text for a Graphviz attribute: backslashes doubled, newlines as dot's ``\\n``.
+
+    The ``graphviz`` package quotes the value and escapes its quotes; the
+    text is never taken for an HTML label.
+    """
+    escaped: str = graphviz.nohtml(text.replace("\\", "\\\\").replace("\n", "\\n"))
+    return escaped
+
+
+def _html(rows: Sequence[str]) -> str:
+    """An HTML-like Graphviz label: the table made of ``rows``."""
+    return "<" + "".join(rows) + ">"
 
 
 def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
-    """The automaton as Graphviz dot text.
+    """The automaton as Graphviz dot text (built with the ``graphviz`` package).
 
     Args:
         fsa: The decoded JSON of ``crs_fsa_json/3``.
@@ -186,49 +200,52 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
     groups = _clusters(values) if big else {}
     directions = fsa.get("directions")
     dirs = [str(d) for d in directions] if isinstance(directions, list) else []
-    out = [
-        "digraph fsa {",
-        f"  graph [rankdir={'TB' if groups else 'LR'}, fontname=Helvetica, "
-        f"label={_q(title)}, labelloc=t"
-        + (", nodesep=0.15, ranksep=0.5" if big else "") + "];",
-        "  node [shape=circle, fontname=Helvetica, style=filled, fillcolor=white"
-        + (", fontsize=10, width=0.5" if big else "") + "];",
-        "  edge [fontname=Helvetica, fontsize=" + ("9" if big else "10") + "];",
-    ]
+    graph_attr = {"rankdir": "TB" if groups else "LR", "fontname": "Helvetica",
+                  "label": _t(title), "labelloc": "t"}
+    node_attr = {"shape": "circle", "fontname": "Helvetica", "style": "filled",
+                 "fillcolor": "white"}
+    if big:
+        graph_attr |= {"nodesep": "0.15", "ranksep": "0.5"}
+        node_attr |= {"fontsize": "10", "width": "0.5"}
+    g = graphviz.Digraph("fsa", graph_attr=graph_attr, node_attr=node_attr,
+                         edge_attr={"fontname": "Helvetica", "fontsize": "9" if big else "10"})
 
-    def node(name: str, shown: str | None = None) -> str:
-        attrs = [f"label={_q(shown if shown is not None else name)}"]
+    def node(into: graphviz.Digraph, name: str, shown: str | None = None) -> None:
+        attrs: dict[str, str] = {}
         if name in success and name in fail:
-            attrs.append(f"fillcolor={_q(_BOTH_FILL)}")
+            attrs["fillcolor"] = _BOTH_FILL
         elif name in success:
-            attrs += ["shape=doublecircle", f"fillcolor={_q(_SUCCESS_FILL)}"]
+            attrs |= {"shape": "doublecircle", "fillcolor": _SUCCESS_FILL}
         elif name in fail:
-            attrs += [f"fillcolor={_q(_FAIL_FILL)}", "color=red"]
+            attrs |= {"fillcolor": _FAIL_FILL, "color": "red"}
         elif name in initial:
-            attrs.append(f"fillcolor={_q(_INITIAL_FILL)}")
+            attrs["fillcolor"] = _INITIAL_FILL
         if name in initial:
-            attrs.append("penwidth=2")
-        return f"{ids[name]} [{', '.join(attrs)}];"
+            attrs["penwidth"] = "2"
+        into.node(ids[name], label=_t(shown if shown is not None else name), **attrs)
 
     if groups:
         # One box per state of the first direction, its members in one row
         # labelled by the other directions' states; boxes stacked in order.
+        g.attr(compound="true")
         first = dirs[0] if dirs else "first direction"
         for i, (key, members) in enumerate(groups.items()):
-            out.append(f"  subgraph cluster_{i} {{")
-            out.append(f"    label={_q(f'{first} = {key}')}; style=rounded; color=gray;")
-            out.append("    rank=same;")
-            out += [f"    {node(m, _rest(values[m]))}" for m in members]
-            out.append("  }")
+            with g.subgraph(name=f"cluster_{i}") as box:
+                box.attr(label=_t(f"{first} = {key}"), style="rounded", color="gray")
+                box.attr(rank="same")
+                for m in members:
+                    node(box, m, _rest(values[m]))
         anchors = [members[0] for members in groups.values()]
-        out += [f"  {ids[a]} -> {ids[b]} [style=invis];" for a, b in zip(anchors, anchors[1:])]
+        for a, b in zip(anchors, anchors[1:]):
+            g.edge(ids[a], ids[b], style="invis")
     else:
-        out += [f"  {node(name)}" for name in states]
+        for name in states:
+            node(g, name)
 
     start = _start_state(values)
     if start is not None:
-        out.append("  start [shape=point, width=0.12, fillcolor=black, label=\"\"];")
-        out.append(f"  start -> {ids[start]} [label=\"start\", penwidth=2];")
+        g.node("start", label="", shape="point", width="0.12", fillcolor="black")
+        g.edge("start", ids[start], label="start", penwidth="2")
 
     merged: dict[tuple[str, str], list[str]] = defaultdict(list)
     for tr in transitions:
@@ -249,20 +266,16 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
                 between[(cluster_of[src], cluster_of[dst])] += len(labels)
         elif big:
             text = f"×{len(labels)}" if len(labels) > 1 else labels[0]
-            out.append(f"  {ids[src]} -> {ids[dst]} [label={_q(text)}];")
+            g.edge(ids[src], ids[dst], label=_t(text))
         else:
-            out.append(f"  {ids[src]} -> {ids[dst]} [label={_q(_edge_text(labels))}];")
+            g.edge(ids[src], ids[dst], label=_t(_edge_text(labels)))
     if groups:
         # One edge per pair of clusters, drawn box to box (compound edges).
         names = list(groups)
-        out.insert(1, "  compound=true;")
         for (a, b), count in between.items():
-            src, dst = groups[a][0], groups[b][0]
-            out.append(
-                f"  {ids[src]} -> {ids[dst]} [ltail=cluster_{names.index(a)}, "
-                f"lhead=cluster_{names.index(b)}, constraint=false, "
-                f"label={_q(f'×{count}')}];"
-            )
+            g.edge(ids[groups[a][0]], ids[groups[b][0]], label=_t(f"×{count}"),
+                   ltail=f"cluster_{names.index(a)}", lhead=f"cluster_{names.index(b)}",
+                   constraint="false")
 
     pairs = any(isinstance(v, (list, tuple)) for v in values.values())
     legend = [
@@ -297,9 +310,9 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
             f"<TR><TD>inside a box</TD><TD>{inside} transitions not drawn</TD></TR>"
         )
     legend.append("</TABLE>")
-    out.append(f"  legend [shape=plaintext, style=\"\", label=<{''.join(legend)}>];")
-    out.append("}")
-    return "\n".join(out) + "\n"
+    g.node("legend", label=_html(legend), shape="plaintext", style="")
+    source: str = g.source
+    return source
 
 
 def _leaves(value: Any) -> list[Any]:
@@ -507,7 +520,7 @@ def stage_stats_text(graph: Mapping[str, Any]) -> str:
 
 
 def stage_graph_dot(graph: Mapping[str, Any]) -> str:
-    """The stage graph of a skill or task as Graphviz dot text.
+    """The stage graph of a skill or task as Graphviz dot text (built with ``graphviz``).
 
     Each skill is a box holding its stages (a control skill, or a product
     across directions), each labelled with its automaton's size and mode.
@@ -525,69 +538,62 @@ def stage_graph_dot(graph: Mapping[str, Any]) -> str:
     title = (f"{graph.get('name', '?')} ({graph.get('variant', '?')}): "
              f"{len(skills)} skill{'s' if len(skills) != 1 else ''}, "
              f"{len(graph_stages(graph))} stages")
-    out = [
-        "digraph stages {",
-        f"  graph [rankdir=LR, fontname=Helvetica, label={_q(title)}, labelloc=t, "
-        "nodesep=0.35, ranksep=0.6, newrank=true];",
-        "  node [fontname=Helvetica, fontsize=11];",
-        "  edge [fontname=Helvetica, fontsize=9];",
-        f"  start [shape=circle, width=0.9, fixedsize=true, style=filled, fillcolor={_q(_INITIAL_FILL)}, "
-        f"label={_q('start' + chr(10) + START_STATE)}];",
-    ]
+    g = graphviz.Digraph(
+        "stages",
+        graph_attr={"rankdir": "LR", "fontname": "Helvetica", "label": _t(title), "labelloc": "t",
+                    "nodesep": "0.35", "ranksep": "0.6", "newrank": "true"},
+        node_attr={"fontname": "Helvetica", "fontsize": "11"},
+        edge_attr={"fontname": "Helvetica", "fontsize": "9"},
+    )
+    g.node("start", label=_t("start\n" + START_STATE), shape="circle", width="0.9",
+           fixedsize="true", style="filled", fillcolor=_INITIAL_FILL)
     prev_done: str | None = None
     for i, skill in enumerate(skills):
         stages = list(skill["stages"])
         sid = f"s{i}"
-        out.append(f"  subgraph cluster_{sid} {{")
-        out.append(f"    label={_q('skill ' + str(skill['name']))}; style=rounded; color=gray40;")
-        for k, st in enumerate(stages):
-            mode = ", ".join(f"{d['dir']} {d['mode']}" for d in st["directions"])
-            size = f"{st['states']} states, {st['transitions']} transitions"
-            text = f"{st['label']}\n{mode}\n{size}"
-            out.append(f"    {sid}_{k} [shape=box, style=\"rounded,filled\", "
-                       f"fillcolor=white, label={_q(text)}];")
-            for d in st["directions"]:
-                for j, adj in enumerate(d.get("adjusters", [])):
-                    out.append(f"    {sid}_{k}_a{d['dir']}{j} [shape=box, style=\"rounded,dashed\", "
-                               f"color={_q(_ADJUST_COLOR)}, label={_q('adjust: ' + adj['control_skill'])}];")
-        done_text = f"{skill['name']} succeeds\n{_goal_text(skill['goal'])}"
-        out.append(f"    {sid}_ok [shape=box, style=\"rounded,filled,bold\", "
-                   f"fillcolor={_q(_SUCCESS_FILL)}, label={_q(done_text)}];")
-        out.append(f"    {sid}_fail [shape=octagon, style=filled, fillcolor={_q(_FAIL_FILL)}, "
-                   f"label={_q(str(skill['name']) + ' fails')}];")
-        out.append("  }")
+        with g.subgraph(name=f"cluster_{sid}") as box:
+            box.attr(label=_t("skill " + str(skill["name"])), style="rounded", color="gray40")
+            for k, st in enumerate(stages):
+                mode = ", ".join(f"{d['dir']} {d['mode']}" for d in st["directions"])
+                size = f"{st['states']} states, {st['transitions']} transitions"
+                box.node(f"{sid}_{k}", label=_t(f"{st['label']}\n{mode}\n{size}"),
+                         shape="box", style="rounded,filled", fillcolor="white")
+                for d in st["directions"]:
+                    for j, adj in enumerate(d.get("adjusters", [])):
+                        box.node(f"{sid}_{k}_a{d['dir']}{j}",
+                                 label=_t("adjust: " + adj["control_skill"]),
+                                 shape="box", style="rounded,dashed", color=_ADJUST_COLOR)
+            box.node(f"{sid}_ok", label=_t(f"{skill['name']} succeeds\n{_goal_text(skill['goal'])}"),
+                     shape="box", style="rounded,filled,bold", fillcolor=_SUCCESS_FILL)
+            box.node(f"{sid}_fail", label=_t(str(skill["name"]) + " fails"),
+                     shape="octagon", style="filled", fillcolor=_FAIL_FILL)
         entry = "start" if prev_done is None else prev_done
-        first = f"{sid}_0"
         text = f"{START_STATE} in every direction" if prev_done is None else f"next skill\nfrom {START_STATE}"
-        out.append(f"  {entry} -> {first} [label={_q(text)}];")
+        g.edge(entry, f"{sid}_0", label=_t(text))
         for k, st in enumerate(stages):
             node = f"{sid}_{k}"
             if k + 1 < len(stages):
-                label_text = "switch\n" + _dir_sets(stages[k + 1], "initial")
-                out.append(f"  {node} -> {sid}_{k + 1} [color={_q(_SWITCH_COLOR)}, "
-                           f"fontcolor={_q(_SWITCH_COLOR)}, penwidth=2, label={_q(label_text)}];")
-            out.append(f"  {node} -> {sid}_ok [color={_q(_GOAL_COLOR)}, "
-                       f"fontcolor={_q(_GOAL_COLOR)}, label=\"goal\"];")
+                g.edge(node, f"{sid}_{k + 1}", label=_t("switch\n" + _dir_sets(stages[k + 1], "initial")),
+                       color=_SWITCH_COLOR, fontcolor=_SWITCH_COLOR, penwidth="2")
+            g.edge(node, f"{sid}_ok", label="goal", color=_GOAL_COLOR, fontcolor=_GOAL_COLOR)
             fails = [f"{d['dir']} ∈ {' '.join(_unadjusted_fail(d))}"
                      for d in st["directions"] if _unadjusted_fail(d)]
             if fails:
-                out.append(f"  {node} -> {sid}_fail [color={_q(_FAIL_COLOR)}, "
-                           f"fontcolor={_q(_FAIL_COLOR)}, style=dashed, "
-                           f"label={_q('fail' + chr(10) + chr(10).join(fails))}];")
+                g.edge(node, f"{sid}_fail", label=_t("fail\n" + "\n".join(fails)),
+                       color=_FAIL_COLOR, fontcolor=_FAIL_COLOR, style="dashed")
             for d in st["directions"]:
                 for j, adj in enumerate(d.get("adjusters", [])):
                     a = f"{node}_a{d['dir']}{j}"
-                    out.append(f"  {node} -> {a} [color={_q(_ADJUST_COLOR)}, "
-                               f"fontcolor={_q(_ADJUST_COLOR)}, style=dashed, label="
-                               f"{_q('adjust' + chr(10) + d['dir'] + ' ∈ ' + _labels(adj['initial']))}];")
-                    out.append(f"  {a} -> {node} [color={_q(_ADJUST_COLOR)}, "
-                               f"fontcolor={_q(_ADJUST_COLOR)}, style=dashed, constraint=false, label="
-                               f"{_q('resume' + chr(10) + d['dir'] + ' ∈ ' + _labels(adj['success']))}];")
+                    g.edge(node, a, label=_t(f"adjust\n{d['dir']} ∈ {_labels(adj['initial'])}"),
+                           color=_ADJUST_COLOR, fontcolor=_ADJUST_COLOR, style="dashed")
+                    g.edge(a, node, label=_t(f"resume\n{d['dir']} ∈ {_labels(adj['success'])}"),
+                           color=_ADJUST_COLOR, fontcolor=_ADJUST_COLOR, style="dashed",
+                           constraint="false")
         prev_done = f"{sid}_ok"
     if prev_done is not None:
-        out.append(f"  done [shape=doublecircle, style=filled, fillcolor={_q(_SUCCESS_FILL)}, "
-                   f"label={_q(str(graph.get('name', '')) + chr(10) + 'done')}];")
-        out.append(f"  {prev_done} -> done;")
+        g.node("done", label=_t(str(graph.get("name", "")) + "\ndone"),
+               shape="doublecircle", style="filled", fillcolor=_SUCCESS_FILL)
+        g.edge(prev_done, "done")
     legend = [
         "<TABLE BORDER=\"0\" CELLBORDER=\"1\" CELLSPACING=\"0\" CELLPADDING=\"4\">",
         "<TR><TD COLSPAN=\"2\"><B>legend</B></TD></TR>",
@@ -609,6 +615,6 @@ def stage_graph_dot(graph: Mapping[str, Any]) -> str:
     legend.append(f"<TR><TD><FONT COLOR=\"{_FAIL_COLOR}\">fail</FONT></TD>"
                   "<TD>Final in a fail set no adjustment takes</TD></TR>")
     legend.append("</TABLE>")
-    out.append(f"  legend [shape=plaintext, label=<{''.join(legend)}>];")
-    out.append("}")
-    return "\n".join(out) + "\n"
+    g.node("legend", label=_html(legend), shape="plaintext")
+    source: str = g.source
+    return source

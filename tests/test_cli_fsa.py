@@ -159,6 +159,20 @@ def test_small_dot_merges_parallel_edges_with_all_labels() -> None:
     assert "more /down" in dot
 
 
+def test_dot_text_escapes_quotes_backslashes_and_html_lookalikes() -> None:
+    odd = dict(SMALL, name='odd "name" \\ <b>x</b>',
+               state_list=["<msl>", "m", "s", "l"], initial=["<msl>"])
+    odd["transitions"] = [dict(t, **{k: "<msl>" for k in ("from", "to") if t[k] == "msl"})
+                          for t in SMALL["transitions"]]
+    dot = fsa_render.to_dot(odd)
+    check = subprocess.run(["dot", "-Tcanon"], input=dot, capture_output=True, text=True,
+                           timeout=60)
+    assert check.returncode == 0, check.stderr
+    assert r'odd \"name\" \\ <b>x</b>' in check.stdout  # the title, quoted as text
+    assert 'label="<msl>"' in check.stdout  # a state label, not an HTML label
+    assert "label=<<TABLE" in check.stdout  # the legend is HTML
+
+
 def product_automaton(n: int) -> dict[str, Any]:
     pairs = [[f, p] for f in "lsm" for p in "lsm"] + [["msl", "msl"]]
     states = [[a, b] for a in pairs[:n] for b in pairs[:n]]
@@ -259,7 +273,7 @@ def test_legends_mark_start_and_list_only_applying_sets() -> None:
     assert "start state msl" in legend
     assert "success" not in legend and "fail" not in legend and "initial" not in legend
     cs = crs("fsa", "show", "approach_to").stdout
-    assert re.search(r'start -> q\d+ \[label="start"', cs)
+    assert re.search(r'start -> q\d+ \[label="?start"?[ \]]', cs)
     start_id = re.search(r'start -> (q\d+)', cs)
     assert start_id and f'{start_id.group(1)} [label="[msl,msl]"' in cs
     assert "[Force, Position]" in cs and "initial set" in cs
