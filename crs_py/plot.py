@@ -22,7 +22,7 @@ from typing import Any, Sequence
 
 from crs_py.errors import InputError
 from crs_py.outcome import Outcome
-from crs_py.trace import RunResult, Step, TickRecord
+from crs_py.trace import STATE_PAIRS, RunResult, Step, TickRecord
 
 #: Task-frame axes as the paper names its directions (x = d1, y = d3, z = d2).
 AXIS_NAMES: tuple[str, str, str] = ("d1 (x)", "d3 (y)", "d2 (z)")
@@ -34,16 +34,17 @@ STATE_COLOURS: dict[str, str] = {"m": "tab:red", "s": "tab:green", "l": "tab:blu
 def state_segments(trace: Sequence[TickRecord]) -> dict[str, list[tuple[float, float, str]]]:
     """Per ``"d2 F"`` / ``"d2 P"`` row, the runs ``(t0, t1, state)`` of constant state.
 
-    A tick's ``states[d]`` is the product state ``[F,P]`` of direction d.
+    A tick's ``states[d]`` is the product state ``[F,P]`` of direction d
+    (read through :data:`crs_py.trace.STATE_PAIRS`; any other text is left out).
     """
     rows: dict[str, list[tuple[float, float, str]]] = {}
     t_prev = trace[0].t_s if trace else 0.0
     for record in trace:
         for d, text in record.states.items():
-            parts = text.strip("[]").split(",")
-            if len(parts) != 2:
+            pair = STATE_PAIRS.get(text)
+            if pair is None:
                 continue
-            for quantity, value in zip(("F", "P"), parts):
+            for quantity, value in zip(("F", "P"), pair):
                 runs = rows.setdefault(f"{d} {quantity}", [])
                 if runs and runs[-1][2] == value and runs[-1][1] >= t_prev - 1e-9:
                     runs[-1] = (runs[-1][0], record.t_s, value)

@@ -18,6 +18,15 @@ if TYPE_CHECKING:
     from crs_py.sensor import SensorReading
     from crs_sim.world import World
 
+PRIM_STATES: tuple[str, ...] = ("msl", "m", "s", "l")
+"""The states of a primitive: not yet known (``msl``), more, suit, less."""
+
+STATE_PAIRS: dict[str, tuple[str, str]] = {
+    f"[{f},{p}]": (f, p) for f in PRIM_STATES for p in PRIM_STATES
+}
+"""The ``(Force, Position)`` pair of every state text of :attr:`TickRecord.states`:
+``STATE_PAIRS["[l,s]"] == ("l", "s")`` (a table, so no reader parses the text)."""
+
 
 @dataclass
 class TickRecord:

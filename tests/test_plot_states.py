@@ -28,6 +28,13 @@ def test_state_segments_split_force_and_position_runs() -> None:
     assert rows["d1 P"] == [(0.3, 0.4, "m")]
 
 
+def test_state_segments_leave_out_what_is_not_a_state() -> None:
+    trace = [_tick(0.1, {"d2": "[l,m]", "d1": "moving"}), _tick(0.2, {"d2": "[l,m,s]"})]
+    rows = state_segments(trace)
+    assert list(rows) == ["d2 F", "d2 P"]
+    assert rows["d2 F"] == [(0.1, 0.1, "l")]  # the second tick is left out
+
+
 def test_plot_with_states_has_a_third_panel(tmp_path: Path) -> None:
     trace = [_tick(0.004 * k, {"d2": "[l,m]" if k < 50 else "[s,s]"}) for k in range(1, 100)]
     result = RunResult(True, "success", 0.4, 1.0, 0.0,
