@@ -1,0 +1,54 @@
+"""No Python code parses Prolog term text (issue 10): a ratchet over crs_py and sim.
+
+Prolog hands Python structured data (JSON lists, codes); cutting term text at
+``]``, stripping brackets or splitting arguments by hand is what this test
+looks for. :data:`STILL_PARSING` lists the files that still do, each to be
+emptied by the change that gives it structured data; a file not listed that
+starts to parse fails the test, and so does a listed file that no longer does
+(take it off the list).
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+
+#: Signs of term-text parsing: cutting at "]", stripping brackets, matching a
+#: term's functor by its text, splitting a term's arguments by hand.
+PATTERN = re.compile(
+    r"""split\(\s*["']\]["']\s*\)|strip\(\s*["']\[\]|index\(\s*["']\]["']\s*\)"""
+    r"""|startswith\(\s*["'](?:error\(|skill_start\(|adjust\(|\[)"""
+    r"""|\b_?split_args\(|\b_split_list\("""
+)
+
+#: Files that still parse term text (issue 10, typed messages across the bridge).
+STILL_PARSING = {
+    "crs_py/live.py",       # the phase text adjust(Dir,CS) of a tick record
+    "crs_py/outcome.py",    # reasons and Final states read back from their text
+    "crs_py/scheduler.py",  # events of the tick reply
+    "crs_py/session.py",    # error terms by their text
+}
+
+
+def parsing_files() -> set[str]:
+    """The files under crs_py/ and sim/ with a line that matches :data:`PATTERN`."""
+    found = set()
+    for path in sorted([*(ROOT / "crs_py").rglob("*.py"), *(ROOT / "sim").rglob("*.py")]):
+        if any(PATTERN.search(line) for line in path.read_text(encoding="utf-8").splitlines()):
+            found.add(path.relative_to(ROOT).as_posix())
+    return found
+
+
+def test_the_pattern_finds_the_old_state_cutting() -> None:
+    assert PATTERN.search('rest = state[state.index("]") + 1 : -1]')
+    assert PATTERN.search('parts = text.strip("[]").split(",")')
+    assert PATTERN.search('if exc.term.startswith("error(syntax_error("):')
+    assert not PATTERN.search('if rel.startswith(".."):')
+
+
+def test_no_new_file_parses_term_text() -> None:
+    found = parsing_files()
+    assert found - STILL_PARSING == set(), "parses Prolog term text; get structured data instead"
+    assert STILL_PARSING - found == set(), "no longer parses term text: take it off STILL_PARSING"
