@@ -80,13 +80,51 @@ class ParameterError(InputError):
 class PrologError(CrsError):
     """An error term raised inside Prolog, carried to Python.
 
+    The bridge reads the term's structure (never its text) into the fields
+    below, so a caller maps an error by its functor: ``error(domain_error(
+    fsa_variant, foo), context(crs:crs_exec_open/3, _))`` has ``functor
+    "error"``, ``kind "domain_error"``, ``culprits ("fsa_variant", "foo")``
+    and ``context ("crs", "crs_exec_open", 3)``.
+
     Attributes:
-        term: The error term as Prolog prints it.
+        term: The error term as Prolog prints it (for messages only).
+        functor: The name of the exception term (``"error"``, ``"stop"``...).
+        kind: For ``error(Formal, Context)`` the name of Formal
+            (``"domain_error"``); for another compound the name of its first
+            argument (``stop(time_limit(5), F, L)``: ``"time_limit"``); else
+            None.
+        culprits: The arguments of Formal (of the first argument for another
+            compound): atoms as ``str``, numbers as numbers, compound
+            arguments as their text (shown, never parsed).
+        context: ``(module, name, arity)`` of the predicate in
+            ``context(Module:Name/Arity, Message)`` (module ``""`` when not
+            qualified), else None.
+        message: The Message of that context when it is text, else None.
     """
 
-    def __init__(self, term: str, detail: str = "") -> None:
+    def __init__(
+        self,
+        term: str,
+        detail: str = "",
+        *,
+        functor: str | None = None,
+        kind: str | None = None,
+        culprits: tuple[object, ...] = (),
+        context: tuple[str, str, int] | None = None,
+        message: str | None = None,
+    ) -> None:
         self.term = term
+        self.functor = functor
+        self.kind = kind
+        self.culprits = culprits
+        self.context = context
+        self.message = message
         super().__init__(detail or term)
+
+    def parts(self) -> dict[str, object]:
+        """The structured fields, to build a copy with another detail text."""
+        return {"functor": self.functor, "kind": self.kind, "culprits": self.culprits,
+                "context": self.context, "message": self.message}
 
 
 class SimError(CrsError):

@@ -304,7 +304,7 @@ class ExecHandle:
         except PrologError as exc:
             # The task reduced but cannot start: a skill without a range in one
             # of its directions, a bad set... bad input, named with the task.
-            message = skill_error_message(exc.term)
+            message = skill_error_message(exc)
             if message is not None:
                 raise SkillError(message) from None
             raise InputError(f"task {task} cannot start: {exc}") from exc

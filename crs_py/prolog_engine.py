@@ -63,6 +63,7 @@ libraries that stay loaded.
 from __future__ import annotations
 
 import contextlib
+import importlib.resources
 import ctypes
 import itertools
 import os
@@ -129,338 +130,26 @@ _CVT_STRING = 0x00000002
 _CVT_WRITEQ = 0x00000200
 _Q_FLAGS = _pl.PL_Q_NODEBUG | _pl.PL_Q_CATCH_EXCEPTION
 
-_BRIDGE_SOURCE = r"""
-:- module(crs_bridge,
-          [ consult_checked/6,
-            call_limited/6,
-            once_text/3,
-            error_message/2,
-            claim/1,
-            release/1,
-            abolish_foreign/3,
-            toplevel/1
-          ]).
-:- use_module(library(time)).
-:- dynamic collecting/1, collected/5, engine_open/1.
+#: The bridge's Prolog module (``crs_bridge``), a file of the package data.
+BRIDGE_FILE = "bridge.pl"
 
-%!  consult_checked(+File, +Module, +If, +Mode, +Limit, -Messages) is det.
-%
-%   Load File into Module (If is the if/1 option of load_files/2: `true`
-%   or `not_loaded`), collecting every error and warning message printed
-%   meanwhile as [Kind, File, Line, Column, Text] lists. Mode `trusted`
-%   consults File as SWI-Prolog does; `safe` reads it as data first
-%   (safe_load:safe_load_file/3) and loads it only when nothing in it is
-%   refused. The load stops with an error message after Limit seconds
-%   (0: no limit) or on Ctrl-C, naming the file and line it was at. An
-%   exception thrown by the load itself is collected as an error.
-consult_checked(File, Module, If, Mode, Limit, Messages) :-
-    must_be(atom, File),
-    must_be(atom, Module),
-    must_be(oneof([true, not_loaded]), If),
-    must_be(oneof([safe, trusted]), Mode),
-    must_be(number, Limit),
-    retractall(collected(_, _, _, _, _)),
-    setup_call_cleanup(
-        asserta(collecting(File), Ref),
-        catch(guarded(Limit, load(Mode, File, Module, If)), E,
-              record_message(error, E, File)),
-        erase(Ref)),
-    findall([K, F, L, C, T], retract(collected(K, F, L, C, T)), Messages).
 
-%!  load(+Mode, +File, +Module, +If) is det.
-%
-%   Load File the way Mode says (consult_checked/6). A user file (If
-%   `true`) is loaded from a stream opened on it: SWI-Prolog 9.0 loads a
-%   file by name with signals blocked (sig_atomic/1), so neither the time
-%   limit nor Ctrl-C could stop a looping directive.
-load(trusted, File, Module, If) :-
-    (   If == true
-    ->  setup_call_cleanup(
-            open(File, read, In),
-            load_files(Module:File, [stream(In), if(true)]),
-            close(In))
-    ;   load_files(Module:File, [if(If)])
-    ).
-load(safe, File, Module, _If) :-
-    safe_load:safe_load_file(File, Module, Refusals),
-    forall(member([K, F, L, C, T], Refusals),
-           assertz(collected(K, F, L, C, T))).
+def _bridge_path() -> Path:
+    """The file of the bridge's Prolog module among the package data of ``crs_py.prolog``.
 
-%!  guarded(+Limit, :Goal) is det.
-%
-%   Run Goal with SIGINT (Ctrl-C) and, when Limit > 0, an alarm after
-%   Limit seconds raising stop(Why, File, Line) where it interrupts
-%   Goal: not an error(_, _) term, so the loader does not take it for a
-%   failing directive and go on with the rest of the file.
-guarded(Limit, Goal) :-
-    setup_call_cleanup(
-        on_signal(int, Old, crs_bridge:interrupted),
-        (   Limit > 0
-        ->  setup_call_cleanup(
-                alarm(Limit, crs_bridge:stop(time_limit(Limit)), Id, [remove(false)]),
-                Goal,
-                remove_alarm(Id))
-        ;   Goal
-        ),
-        on_signal(int, _, Old)).
-
-%!  interrupted(+Signal) is det.
-%
-%   SIGINT handler while loading or in call_limited/6: stop.
-interrupted(_Signal) :-
-    stop(interrupted).
-
-%!  stop(+Why) is det.
-%
-%   Throw stop(Why, File, Line) with the load position, if any.
-stop(Why) :-
-    (   source_location(F, L)
-    ->  true
-    ;   F = '', L = 0
-    ),
-    throw(stop(Why, F, L)).
-
-%!  record_message(+Kind, +Term, +File) is det.
-%
-%   Collect Term (an exception of the load of File) as a message of Kind.
-record_message(Kind, Term, File) :-
-    message_location(Term, File, F, L, C),
-    message_text(Term, Text),
-    assertz(collected(Kind, F, L, C, Text)).
-
-:- multifile user:message_hook/3.
-:- dynamic user:message_hook/3.
-
-%!  user:message_hook(+Term, +Kind, +Lines) is semidet.
-%
-%   While consult_checked/6 loads a file, collect every error and warning
-%   message with its location; fails otherwise, so Prolog prints as usual.
-user:message_hook(Term, Kind, Lines) :-
-    collecting(File),
-    memberchk(Kind, [error, warning]),
-    message_location(Term, File, F, L, C),
-    with_output_to(string(Text0),
-                   print_message_lines(current_output, '', Lines)),
-    split_string(Text0, "", "\n ", [Text]),
-    assertz(collected(Kind, F, L, C, Text)).
-
-%!  message_location(+Term, +Default, -File, -Line, -Column) is det.
-%
-%   The location a message term points at (Column 1-based, Line and Column
-%   0 when unknown), else the current load position, else Default. Only a
-%   bound context of the right shape counts: an error such as a domain
-%   error of a skill-language term has an unbound context, and then the
-%   load position is the one.
-message_location(error(_, Ctx), _, F, L, C) :-
-    nonvar(Ctx),
-    Ctx = file(F, L, LinePos, _),
-    atom(F), integer(L), integer(LinePos),
-    !,
-    C is LinePos + 1.
-message_location(error(_, Ctx), Default, F, L, C) :-
-    nonvar(Ctx),
-    Ctx = stream(S, L, LinePos, _),
-    integer(L), integer(LinePos),
-    !,
-    C is LinePos + 1,
-    (   catch(stream_property(S, file_name(F)), _, fail)
-    ->  true
-    ;   F = Default
-    ).
-message_location(stop(_, F0, L0), Default, F, L, 0) :-
-    !,
-    (   F0 == ''
-    ->  F = Default, L = 0
-    ;   F = F0, L = L0
-    ).
-message_location(_, Default, F, L, C) :-
-    (   source_location(F0, L0)
-    ->  F = F0, L = L0,
-        (   prolog_load_context(term_position, Pos),
-            stream_position_data(line_position, Pos, LP)
-        ->  C is LP + 1
-        ;   C = 0
-        )
-    ;   F = Default, L = 0, C = 0
-    ).
-
-:- multifile prolog:message//1.
-
-%!  prolog:message(+Term)// is semidet.
-%
-%   The text of stop/3 (consult_checked/6, call_limited/6) and of a
-%   refused halt.
-prolog:message(stop(time_limit(S), _, _)) -->
-    [ 'stopped after ~w s: still running (an endless loop?); nothing of it is kept'-[S] ].
-prolog:message(stop(interrupted, _, _)) -->
-    [ 'interrupted (Ctrl-C); nothing of it is kept' ].
-prolog:message(crs_halt_refused) -->
-    [ 'halt/0,1 refused: Prolog code run by crs cannot end the process' ].
-
-%!  call_limited(+Limit, +Module, +Name, +Args, +NOut, -Outs) is semidet.
-%
-%   Call Module:Name(Args..., Outs...) once (Outs a list of NOut values)
-%   under guarded/2: a goal still running after Limit seconds (0: no
-%   limit), or interrupted by Ctrl-C, throws stop(Why, File, Line).
-call_limited(Limit, Module, Name, Args, NOut, Outs) :-
-    must_be(number, Limit),
-    must_be(list, Args),
-    must_be(nonneg, NOut),
-    length(Outs, NOut),
-    append(Args, Outs, All),
-    Goal =.. [Name|All],
-    guarded(Limit, once(Module:Goal)).
-
-%!  halt_hook is det.
-%
-%   at_halt/1 hook: while a query of the Python bridge is running (not
-%   the interactive toplevel), cancel the halt. Python
-%   (halt_requested/0, a foreign predicate of the open engine) notes it
-%   and ends the query with an error; while a file is being loaded the
-%   halt is also collected as an error at its file and line.
-halt_hook :-
-    (   catch(crs_bridge:halt_requested, _, fail)
-    ->  (   collecting(File)
-        ->  record_message(error, crs_halt_refused, File)
-        ;   true
-        ),
-        cancel_halt(crs_halt_refused)
-    ;   true
-    ).
-
-:- at_halt(crs_bridge:halt_hook).
-
-%!  message_text(+Term, -Text) is det.
-%
-%   Prolog's own message text for Term, or its writeq/1 text.
-message_text(Term, Text) :-
-    (   catch('$messages':translate_message(Term, Lines, []), _, fail)
-    ->  with_output_to(string(Text0),
-                       print_message_lines(current_output, '', Lines)),
-        split_string(Text0, "", "\n ", [Text])
-    ;   format(string(Text), "~q", [Term])
-    ).
-
-%!  error_message(+Error, -Text) is det.
-%
-%   The message text of an exception term, for the Python side.
-error_message(Error, Text) :-
-    message_text(Error, Text).
-
-%!  once_text(+GoalText, -Names, -Values) is semidet.
-%
-%   Parse GoalText, call it once in module user and return the names of
-%   its variables and their values.
-once_text(GoalText, Names, Values) :-
-    term_string(Goal, GoalText, [variable_names(Bindings)]),
-    once(user:Goal),
-    pairs_keys_values_eq(Bindings, Names, Values).
-
-%!  pairs_keys_values_eq(+Bindings, -Names, -Values) is det.
-%
-%   Split a list of Name=Value bindings into its names and its values.
-pairs_keys_values_eq([], [], []).
-pairs_keys_values_eq([N=V|T], [N|Ns], [V|Vs]) :-
-    pairs_keys_values_eq(T, Ns, Vs).
-
-%!  claim(+Token) is semidet.
-%
-%   Mark the engine open for Token; fails if another token holds it.
-claim(Token) :-
-    with_mutex(crs_bridge,
-               (   \+ engine_open(_),
-                   assertz(engine_open(Token))
-               )).
-
-%!  release(+Token) is det.
-%
-%   Mark the engine of Token closed.
-release(Token) :-
-    retractall(engine_open(Token)).
-
-%!  abolish_foreign(+Module, +Name, +Arity) is det.
-%
-%   Remove the foreign predicate Module:Name/Arity.
-abolish_foreign(Module, Name, Arity) :-
-    abolish(Module:Name/Arity).
-
-:- multifile user:prolog_trace_interception/4.
-:- dynamic user:prolog_trace_interception/4.
-%!  user:prolog_trace_interception(+Port, +Frame, +Choice, -Action) is det.
-%
-%   Never let the tracer prompt: continue at every port.
-user:prolog_trace_interception(_Port, _Frame, _Choice, continue).
-
-%!  toplevel(+LineEditing) is det.
-%
-%   Run SWI-Prolog's own toplevel (prolog/0) on the process's terminal
-%   until it reads end of file. While it runs, user_input is the stream
-%   of file descriptor 0 (the bridge keeps an empty stream there
-%   otherwise), errors are reported as swipl reports them (flags
-%   report_error and debug_on_error true: an uncaught error prints its
-%   message and a backtrace), the tracer may prompt, and with
-%   LineEditing `true` and a terminal on stdin, library(editline) wraps
-%   the input and the per-directory history is enabled. Everything is
-%   restored when the toplevel returns.
-%
-%   @error existence_error(stream, stdin) when there is no stdin stream
-toplevel(Edit) :-
-    must_be(boolean, Edit),
-    stream_property(Quiet, alias(user_input)),
-    (   stream_property(In, file_no(0))
-    ->  true
-    ;   existence_error(stream, stdin)
-    ),
-    setup_call_cleanup(
-        enter_toplevel(In, Edit, Saved),
-        prolog,
-        leave_toplevel(Quiet, Saved)).
-
-%!  enter_toplevel(+In, +LineEditing, -Saved) is det.
-%
-%   Make In user_input and set the toplevel's prompt, flags, tracer and
-%   line editing, keeping what they were in Saved for leave_toplevel/2.
-enter_toplevel(In, Edit, saved(Prompt, Report, Debug, Hook)) :-
-    set_stream(In, alias(user_input)),
-    prompt(Prompt, '|: '),
-    current_prolog_flag(report_error, Report),
-    set_prolog_flag(report_error, true),
-    current_prolog_flag(debug_on_error, Debug),
-    set_prolog_flag(debug_on_error, true),
-    (   retract((user:prolog_trace_interception(_, _, _, continue) :- true))
-    ->  Hook = true
-    ;   Hook = false
-    ),
-    (   Edit == true,
-        stream_property(In, tty(true))
-    ->  catch(line_editing, E, print_message(warning, E))
-    ;   true
-    ).
-
-%!  line_editing is det.
-%
-%   Wrap user_input with library(editline) and enable the query history.
-line_editing :-
-    use_module(library(editline)),
-    editline:el_wrap,
-    use_module(library(prolog_history)),
-    prolog_history:prolog_history(enable).
-
-%!  leave_toplevel(+Quiet, +Saved) is det.
-%
-%   Restore what enter_toplevel/3 changed; Quiet becomes user_input again.
-leave_toplevel(Quiet, saved(Prompt, Report, Debug, Hook)) :-
-    set_stream(Quiet, alias(user_input)),
-    prompt(_, Prompt),
-    set_prolog_flag(report_error, Report),
-    set_prolog_flag(debug_on_error, Debug),
-    notrace,
-    nodebug,
-    (   Hook == true
-    ->  asserta(user:prolog_trace_interception(_, _, _, continue))
-    ;   true
-    ).
-"""
+    Raises:
+        CrsError: The file cannot be found.
+    """
+    try:
+        entry = importlib.resources.files("crs_py.prolog").joinpath(BRIDGE_FILE)
+        if entry.is_file():
+            return Path(str(entry))
+    except (ModuleNotFoundError, TypeError):
+        pass
+    checkout = Path(__file__).resolve().parent.parent / "prolog" / BRIDGE_FILE
+    if checkout.is_file():
+        return checkout
+    raise CrsError(f"cannot find the Prolog bridge module {BRIDGE_FILE} (package data crs_py.prolog)")
 
 
 def _fn(name: str, argtypes: list[Any], restype: Any) -> Any:
@@ -627,7 +316,7 @@ class PrologEngine:
             raise CrsError("cannot attach a Prolog engine to this thread")
 
     def _install_bridge(self) -> None:
-        """Load the bridge module from its source text (once per process)."""
+        """Load the bridge module, ``prolog/bridge.pl`` (once per process)."""
         api = self._api
         goal = (
             "( current_module(crs_bridge) -> true"
@@ -638,9 +327,8 @@ class PrologEngine:
             "   stream_property(Err, alias(user_error)),"
             "   set_prolog_IO(In, Out, Err),"
             "   prompt(_, ''),"
-            f"   open_string({_quote_string(_BRIDGE_SOURCE)}, S),"
-            "   load_files(crs_bridge, [stream(S), silent(true)]),"
-            "   close(S)"
+            f"   atom_string(F, {_quote_string(str(_bridge_path()))}),"
+            "   load_files(F, [silent(true)])"
             " )"
         ).encode()
         chars_to_term = _fn("PL_chars_to_term", [ctypes.c_char_p, _term], _cint)
@@ -794,12 +482,12 @@ class PrologEngine:
                     [float(time_limit_s), module, name, list(args), n_out], 1,
                 )
         except PrologError as exc:
-            if exc.term.startswith("stop(time_limit("):
+            if exc.functor == "stop" and exc.kind == "time_limit":
                 raise InputError(
                     f"{module}:{name}: still running after {time_limit_s:g} s "
                     "(an endless loop in a helper clause?); stopped"
                 ) from exc
-            if exc.term.startswith("stop(interrupted"):
+            if exc.functor == "stop" and exc.kind == "interrupted":
                 raise InputError(f"{module}:{name}: interrupted (Ctrl-C)") from exc
             raise
         if result is None:
@@ -834,7 +522,7 @@ class PrologEngine:
         Reads queries from standard input (file descriptor 0) and prints
         answers on standard output until end of file (Ctrl-D), then returns
         with the bridge's quiet setup restored (see ``crs_bridge:toplevel/1``
-        in the bridge source). The query runs without ``PL_Q_NODEBUG``, so
+        in ``prolog/bridge.pl``). The query runs without ``PL_Q_NODEBUG``, so
         ``trace/0`` works as in ``swipl``. Foreign predicates called from the
         toplevel may call back into Prolog (nested calls). ``halt/0`` ends
         the process from inside Prolog (status 0): register an ``at_halt/1``
@@ -906,7 +594,7 @@ class PrologEngine:
                 api.cut_query(qid)
             fresh = getattr(error, "_crs_prolog_record", None) is None
             if fresh and isinstance(error, PrologError):
-                error = PrologError(error.term, self._message(exc, error.term))
+                error = PrologError(error.term, self._message(exc, error.term), **error.parts())
             if self._depth > 1 and not self._is_python_exception(exc):
                 self._keep_record(error, exc)
             raise error
@@ -1027,7 +715,82 @@ class PrologEngine:
                     return UnknownSkillError(hide_variables(shown))
                 if what == "parameter":
                     return ParameterError(shown, hide_variables(f"unknown parameter ({text})"))
-        return PrologError(text, hide_variables(f"Prolog error: {text}"))
+        return PrologError(text, hide_variables(f"Prolog error: {text}"), **self._parts(exc_term))
+
+    def _name_arity(self, term: int) -> tuple[str, int] | None:
+        """The name and arity of an atom or compound term, else None."""
+        api = self._api
+        atom = _atom()
+        got = ctypes.c_size_t()
+        if not api.get_name_arity(term, ctypes.byref(atom), ctypes.byref(got)):
+            return None
+        length = ctypes.c_size_t()
+        chars = api.atom_nchars(atom.value, ctypes.byref(length))
+        if chars is None:
+            return None
+        return chars[: length.value].decode("utf-8"), int(got.value)
+
+    def _args(self, term: int, arity: int) -> tuple[Value, ...]:
+        """The arguments of a compound term as flat values (:meth:`_get`)."""
+        api = self._api
+        ref = api.new_term_ref()
+        out: list[Value] = []
+        for i in range(1, arity + 1):
+            api.get_arg(i, term, ref)
+            out.append(self._get(ref))
+        return tuple(out)
+
+    def _parts(self, exc_term: int) -> dict[str, Any]:
+        """The structured fields of :class:`~crs_py.errors.PrologError` for an exception term.
+
+        Read through the foreign interface (functor names and arguments),
+        so no text of the term is parsed.
+        """
+        api = self._api
+        top = self._name_arity(exc_term)
+        if top is None:
+            return {}
+        functor, arity = top
+        parts: dict[str, Any] = {"functor": functor}
+        if arity == 0:
+            return parts
+        first = api.new_term_ref()
+        api.get_arg(1, exc_term, first)
+        inner = self._name_arity(first)
+        if inner is not None:
+            parts["kind"] = inner[0]
+            parts["culprits"] = self._args(first, inner[1])
+        if functor == "error" and arity == 2:
+            ctx = api.new_term_ref()
+            api.get_arg(2, exc_term, ctx)
+            if self._name_arity(ctx) == ("context", 2):
+                pred, msg = api.new_term_ref(), api.new_term_ref()
+                api.get_arg(1, ctx, pred)
+                api.get_arg(2, ctx, msg)
+                parts["context"] = self._indicator(pred)
+                text = self._get(msg)
+                if isinstance(text, str) and not isinstance(text, Term):
+                    parts["message"] = str(text)
+        return parts
+
+    def _indicator(self, term: int) -> tuple[str, str, int] | None:
+        """``(module, name, arity)`` of a predicate indicator ``M:N/A`` or ``N/A``."""
+        api = self._api
+        module = ""
+        if self._name_arity(term) == (":", 2):
+            m, rest = api.new_term_ref(), api.new_term_ref()
+            api.get_arg(1, term, m)
+            api.get_arg(2, term, rest)
+            got = self._get(m)
+            if not isinstance(got, str) or isinstance(got, Term):
+                return None
+            module, term = str(got), rest
+        if self._name_arity(term) not in (("/", 2), ("//", 2)):
+            return None
+        name, arity = self._args(term, 2)
+        if not isinstance(name, str) or isinstance(name, Term) or not isinstance(arity, int):
+            return None
+        return module, str(name), arity
 
     def _is(self, term: int, name: str, arity: int) -> bool:
         api = self._api

@@ -48,7 +48,6 @@ from __future__ import annotations
 import importlib.resources
 import json
 import os
-import re
 from pathlib import Path
 from types import TracebackType
 from typing import TYPE_CHECKING, Any, Callable, Iterable, Sequence
@@ -75,25 +74,35 @@ LOAD_TIME_LIMIT_S = 30.0
 QUERY_TIME_LIMIT_S = 60.0
 """Default wall-clock seconds of a reduce/fsa/kb query of a Session."""
 
-_INPUT_ERRORS = ("error(domain_error(", "error(type_error(", "error(syntax_error(")
+#: The formal kinds of ``error(Formal, _)`` that are bad input (a ParameterError).
+_INPUT_ERRORS = frozenset({"domain_error", "type_error", "syntax_error"})
 
-#: The context message of an ISO error term as written quoted: ``...,context(P,'Message'))``.
-_CONTEXT_MESSAGE = re.compile(r",context\(([^,]*),'((?:[^'\\]|\\.)*)'\)\)$")
+#: The skill language's skill-definition errors (a SkillError), by the kind
+#: of their formal and the predicate of their context: a rule set that
+#: reduces forever, a rule body or a task with unbound variables, a target
+#: without a range. Each carries its one-line message, naming the rule's
+#: file:line, as the context's text.
+_SKILL_ERRORS = frozenset({
+    ("resource_error", ("skill_lang", "reduce", 2)),
+    ("instantiation_error", ("skill_lang", "reduce", 2)),
+    ("instantiation_error", ("skill_lang", "process_plan", 2)),
+    ("existence_error", ("knowledge_base", "dir_range", 4)),
+})
 
 
-def skill_error_message(term: str) -> str | None:
-    """The one-line message of a skill-definition error term, or None for another term.
+def skill_error_message(error: PrologError) -> str | None:
+    """The one-line message of a skill-definition error, or None for another error.
 
-    The skill language's bad-input errors (a rule set that reduces forever, a
-    target with no range, unbound variables) carry a message that starts with
-    ``skill`` or ``task`` and names the rule's file:line; this returns it
-    unquoted.
+    The error is recognised by its structure (:data:`_SKILL_ERRORS`: the
+    formal's functor and the context's predicate), never by its text; the
+    message is the context's text, with line breaks made spaces.
     """
-    m = _CONTEXT_MESSAGE.search(term)
-    if m is None:
+    if error.functor != "error" or error.message is None:
         return None
-    text = re.sub(r"\\(.)", lambda g: {"n": " ", "t": " "}.get(g.group(1), g.group(1)), m.group(2))
-    return text if text.startswith(("skill ", "task ")) else None
+    if (error.kind, error.context) not in _SKILL_ERRORS:
+        return None
+    return " ".join(error.message.replace("\t", " ").split("\n"))
+
 
 def _check_limit(key: str, value: object) -> float:
     """A time limit in seconds: a number >= 0 (0: no limit)."""
@@ -617,15 +626,15 @@ class Session:
     def _as_input_error(exc: PrologError, key: str, value: str) -> CrsError:
         """Bad-input Prolog errors (domain, type, syntax) become ParameterError;
         skill-definition errors (:func:`skill_error_message`) SkillError."""
-        message = skill_error_message(exc.term)
+        message = skill_error_message(exc)
         if message is not None:
             return SkillError(message)
-        if exc.term.startswith("error(syntax_error("):
+        if exc.functor != "error" or exc.kind not in _INPUT_ERRORS:
+            return exc
+        if exc.kind == "syntax_error":
             message = str(exc).removeprefix("Prolog error: ").splitlines()[0]
             return ParameterError(key, f"{value!r} is not a Prolog term: {message}")
-        if exc.term.startswith(_INPUT_ERRORS):
-            return ParameterError(key, f"{value!r}: {exc}")
-        return exc
+        return ParameterError(key, f"{value!r}: {exc}")
 
     # -------------------------------------------------------------- lifetime
 

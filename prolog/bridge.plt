@@ -1,0 +1,61 @@
+:- use_module(bridge).
+
+%   temp_file_with(+Text, -File) is det: a new file holding Text.
+
+temp_file_with(Text, File) :-
+    tmp_file_stream(text, File, Out),
+    write(Out, Text),
+    close(Out).
+
+:- begin_tests(bridge).
+
+test(once_text_binds_named_variables) :-
+    once_text("X is 1+2, Y = f(X)", Names, Values),
+    assertion(Names == ['X', 'Y']),
+    assertion(Values == [3, f(3)]).
+
+test(once_text_fails, [fail]) :-
+    once_text("1 =:= 2", _, _).
+
+test(claim_once_per_process) :-
+    claim(token_a),
+    assertion(\+ claim(token_b)),
+    release(token_a),
+    claim(token_b),
+    release(token_b).
+
+test(call_limited_gives_the_outputs) :-
+    call_limited(0, lists, append, [[a], [b]], 1, Outs),
+    assertion(Outs == [[a, b]]).
+
+test(call_limited_stops_an_endless_goal) :-
+    catch(call_limited(0.2, system, forall, [repeat, fail], 0, _), E, true),
+    assertion(subsumes_term(stop(time_limit(_), _, _), E)).
+
+test(call_limited_checks_its_arguments,
+     [throws(error(type_error(number, soon), _))]) :-
+    call_limited(soon, lists, append, [[a], [b]], 1, _).
+
+test(error_message_is_prologs_text) :-
+    error_message(error(type_error(integer, abc), _), Text),
+    assertion(string(Text)),
+    assertion(sub_string(Text, _, _, _, "integer")).
+
+test(consult_checked_collects_warnings_with_lines,
+     [cleanup(delete_file(File))]) :-
+    temp_file_with("ok(1).\nsingle(X) :- true.\n", File),
+    consult_checked(File, bridge_plt_user, true, trusted, 5, Msgs),
+    assertion(Msgs = [[warning, File, 2, _, _]]),
+    assertion(bridge_plt_user:ok(1)).
+
+test(consult_checked_collects_syntax_errors,
+     [cleanup(delete_file(File))]) :-
+    temp_file_with("ok(2).\nbad( :- .\n", File),
+    consult_checked(File, bridge_plt_other, true, trusted, 5, Msgs),
+    assertion(Msgs = [[error, File, 2, _, _]]).
+
+test(consult_checked_checks_the_mode,
+     [throws(error(type_error(oneof([safe, trusted]), careless), _))]) :-
+    consult_checked('x.pl', user, true, careless, 5, _).
+
+:- end_tests(bridge).
