@@ -29,7 +29,7 @@ test(call_limited_gives_the_outputs) :-
     assertion(Outs == [[a, b]]).
 
 test(call_limited_stops_an_endless_goal) :-
-    catch(call_limited(0.2, system, forall, [repeat, fail], 0, _), E, true),
+    catch(call_limited(0.2, system, once, [(repeat, fail)], 0, _), E, true),
     assertion(subsumes_term(stop(time_limit(_), _, _), E)).
 
 test(call_limited_checks_its_arguments,
