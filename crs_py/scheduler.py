@@ -537,21 +537,14 @@ def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, flo
         SkillError: A stage's target has no range (one line naming the skill
             and its rule's file:line).
     """
-    text = task.replace("\\", "\\\\").replace('"', '\\"')
-    goal = (
-        f'term_string(T, "{text}"), '
-        "findall([S,D,Lo,Hi], (skill_lang:process_plan(T, task(_, Sk)), member(skill(S, St, _), Sk),"
-        " member(stage(_, Ds), St), member(D-cs(_,_,force,_,_,_), Ds),"
-        " knowledge_base:dir_range(S, D, _, range(_,_,Lo,Hi))), L0), sort(L0, L)"
-    )
     try:
-        found = session.once(goal)
+        found = session.call("crs", "crs_task_force_ranges", [task], 1)
     except PrologError as exc:  # a target without a range: the skill's definition is bad input
-        raise Session._as_input_error(exc, "task", task) from exc
-    rows = found.get("L") if found else None
+        raise session.input_error(exc, "task", task) from exc
+    rows = found[0] if found else None
     out: list[tuple[str, float, float]] = []
     for row in rows if isinstance(rows, list) else []:
-        skill, direction, lo, hi = row
+        skill, direction, lo, hi = row  # type: ignore[misc]
         out.append((f"{skill} along {direction}", float(lo), float(hi)))
     return out
 

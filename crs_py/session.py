@@ -553,7 +553,7 @@ class Session:
         try:
             result = self._engine.call(module, pred, args, 1)
         except PrologError as exc:
-            raise self._as_input_error(exc, what, what) from exc
+            raise self.input_error(exc, what, what) from exc
         if result is None or not isinstance(result[0], str):
             raise CrsError(f"{pred} failed for {what}")
         decoded = json.loads(result[0])
@@ -574,7 +574,7 @@ class Session:
         try:
             ok = self._engine.call(self._api_module, "kb_set_param", [key, value], 0)
         except PrologError as exc:
-            raise self._as_input_error(exc, key, repr(value)) from exc
+            raise self.input_error(exc, key, repr(value)) from exc
         if ok is None:
             raise ParameterError(key, f"kb_set_param({key}, {value!r}) failed")
 
@@ -586,7 +586,7 @@ class Session:
                 self._api_module, pred, args, 1, self._query_limit
             )
         except PrologError as exc:
-            raise self._as_input_error(exc, key, what) from exc
+            raise self.input_error(exc, key, what) from exc
         except UnknownSkillError as exc:
             raise self._with_known(exc) from None
         if result is None:
@@ -623,9 +623,14 @@ class Session:
             return exc
 
     @staticmethod
-    def _as_input_error(exc: PrologError, key: str, value: str) -> CrsError:
-        """Bad-input Prolog errors (domain, type, syntax) become ParameterError;
-        skill-definition errors (:func:`skill_error_message`) SkillError."""
+    def input_error(exc: PrologError, key: str, value: str) -> CrsError:
+        """The exception to raise for a Prolog error of a call given ``key`` = ``value``.
+
+        Mapped by the error's functor (:class:`~crs_py.errors.PrologError`
+        fields), never by its text: bad-input errors (domain, type, syntax)
+        become ParameterError naming ``key``; skill-definition errors
+        (:func:`skill_error_message`) SkillError; any other is ``exc``.
+        """
         message = skill_error_message(exc)
         if message is not None:
             return SkillError(message)

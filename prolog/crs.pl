@@ -23,6 +23,7 @@
             crs_input_code/4,
             crs_parse_process/2,
             crs_time_limit/2,
+            crs_task_force_ranges/2,
             reduce/2,
             dry_run/4,
             exec_start/3,
@@ -710,6 +711,39 @@ crs_time_limit(ProcessText, Seconds) :-
     findall(S, ( member(P, Parts), time_limit_def(P, S) ), Limits),
     Limits \== [],
     min_list(Limits, Seconds).
+
+%!  crs_task_force_ranges(+TaskText, -Rows) is det.
+%
+%   The force ranges the task holds in force mode, with the knowledge
+%   base's part facts as they are: one row `[Skill, Dir, Lo, Hi]` per
+%   force-mode direction of a stage of every skill of the task (sorted,
+%   without repeats), Skill the skill's text as an atom, Lo and Hi in N.
+%
+%   @error existence_error(skill, S) for an unknown task
+%   @error existence_error(landmark_range, L-D) (knowledge_base:dir_range/4)
+%          for a stage whose target has no range
+
+crs_task_force_ranges(TaskText, Rows) :-
+    crs_parse_process(TaskText, Task),
+    findall([S, D, Lo, Hi],
+            ( process_plan(Task, task(_, Skills)),
+              member(skill(S, Stages, _), Skills),
+              member(stage(_, Dirs), Stages),
+              member(D-cs(_, _, force, _, _, _), Dirs),
+              dir_range(S, D, _, range(_, _, Lo, Hi))
+            ),
+            Rows0),
+    sort(Rows0, Rows1),
+    maplist(force_range_row, Rows1, Rows).
+
+%!  force_range_row(+Row0, -Row) is det.
+%
+%   The row `[Skill, Dir, Lo, Hi]` with the skill term as the atom of its
+%   text (term_text/2).
+
+force_range_row([S, D, Lo, Hi], [SA, D, Lo, Hi]) :-
+    term_text(S, ST),
+    atom_string(SA, ST).
 
 %!  crs_exec_start(+TaskText, +Variant, -Id) is det.
 %
