@@ -12,8 +12,8 @@ with two integers in and, on most ticks, one integer out:
   flat list of atoms and numbers, ``[Tick, Status, Reason | Sections]``,
   whose tagged sections carry only what changed: ``w`` skill/phase/active,
   ``s`` states (integer codes, :data:`STATE_TEXTS`), ``c`` commands (with
-  their numbers), ``o`` outputs alone, ``e`` events (kind, text and the
-  texts of their arguments apart). The handle keeps the last
+  their numbers), ``o`` outputs alone, ``e`` events (four atoms each: kind,
+  subject, Final, text; :class:`Event`). The handle keeps the last
   :class:`TickInfo` and applies the changes to it; no Prolog term text is
   parsed on the way;
 * most ticks cross no bridge at all: an integer reply means that the
@@ -33,10 +33,9 @@ Measured costs and the alternatives that were tried are in
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 from crs_py.errors import CrsError, InputError, ParameterError, PrologError, SkillError
 from crs_py.session import Session, skill_error_message
@@ -74,6 +73,28 @@ class DirCommand:
     range: tuple[float, float, float, float]
 
 
+class Event(NamedTuple):
+    """One executor event of a tick, as the reply of ``crs_exec_step/3`` gives it.
+
+    Attributes:
+        kind: The event's name: ``"skill_start"``, ``"stage_start"``,
+            ``"switch"``, ``"stage_end"``, ``"adjust"``, ``"adjusted"``,
+            ``"resume"``, ``"success"``, ``"fail"`` or ``"done"``.
+        subject: The name of the event's first argument, the skill or stage
+            it is about (``"insert"`` for ``skill_start(insert(d2))``), ``""``
+            for none.
+        final: The text of the Final state the event carries (the Out
+            message of a stage that ended, e.g. ``"[d2-[l,s]]"``), ``""`` for
+            none; Prolog (``event_final/2``) says which events carry one.
+        text: The event's Prolog text, for the run's event log (never parsed).
+    """
+
+    kind: str
+    subject: str
+    final: str
+    text: str
+
+
 @dataclass(frozen=True)
 class TickInfo:
     """The executor's view after a tick (or after the start).
@@ -87,10 +108,9 @@ class TickInfo:
         states: Per direction the product state, e.g. ``{"d2": "[l,s]"}``.
         commands: Per direction of the active stage, its :class:`DirCommand`.
         active: The directions whose inputs the next tick needs, in order.
-        events: Events of this tick (Prolog term texts), oldest first.
-        event_terms: Per event, its functor name and then its arguments'
-            texts (as written inside the event), when the view came from
-            the real-time API; None from the JSON API. Not compared.
+        events: The texts of this tick's events (:attr:`Event.text`), oldest first.
+        event_data: This tick's events as :class:`Event` values, oldest first
+            (the same events as ``events``, so not compared).
 
     Consecutive TickInfo objects of one :class:`ExecHandle` share the
     ``states`` and ``commands`` dicts while they do not change (so ``is``
@@ -106,27 +126,7 @@ class TickInfo:
     commands: dict[str, DirCommand] = field(default_factory=dict)
     active: tuple[str, ...] = ()
     events: tuple[str, ...] = ()
-    event_terms: tuple[tuple[str, ...], ...] | None = field(default=None, compare=False)
-
-    @staticmethod
-    def from_json(text: str) -> "TickInfo":
-        """Decode the JSON object of ``crs_exec_info_json/2``."""
-        d: dict[str, Any] = json.loads(text)
-        commands = {
-            str(k): DirCommand(str(v["mode"]), str(v["output"]), tuple(float(x) for x in v["range"]))  # type: ignore[arg-type]
-            for k, v in (d.get("commands") or {}).items()
-        }
-        return TickInfo(
-            tick=int(d.get("tick", 0)),
-            status=str(d.get("status")),
-            reason=None if d.get("reason") is None else str(d["reason"]),
-            skill=str(d.get("skill") or ""),
-            phase=str(d.get("phase") or ""),
-            states={str(k): str(v) for k, v in (d.get("states") or {}).items()},
-            commands=commands,
-            active=tuple(str(x) for x in (d.get("active") or ())),
-            events=tuple(str(x) for x in (d.get("events") or ())),
-        )
+    event_data: tuple[Event, ...] = field(default=(), compare=False)
 
 
 def input_code(dirs: Sequence[str], force_in: Sequence[str], pos_in: Sequence[str]) -> int:
@@ -188,7 +188,7 @@ def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
         skill, phase, states = prev.skill, prev.phase, prev.states
         commands, active = prev.commands, prev.active
     events: tuple[str, ...] = ()
-    event_terms: tuple[tuple[str, ...], ...] = ()
+    event_data: tuple[Event, ...] = ()
     i, end = 3, len(reply)
     try:
         while i < end:
@@ -222,14 +222,11 @@ def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
                 }
                 i += 7 * n
             elif tag == "e":
-                texts: list[str] = []
-                args: list[tuple[str, ...]] = []
-                for _ in range(n):
-                    k = reply[i + 2]
-                    texts.append(reply[i + 1])
-                    args.append((reply[i], *reply[i + 3:i + 3 + k]))
-                    i += 3 + k
-                events, event_terms = tuple(texts), tuple(args)
+                event_data = tuple(Event(*reply[k:k + 4]) for k in range(i, i + 4 * n, 4))
+                if len(event_data) != n:
+                    raise IndexError("events section cut short")
+                events = tuple(ev.text for ev in event_data)
+                i += 4 * n
             else:
                 raise CrsError(f"unknown section {tag!r} in a reply of crs_exec_step")
     except (IndexError, TypeError) as exc:
@@ -244,7 +241,7 @@ def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
         commands=commands,
         active=active,
         events=events,
-        event_terms=event_terms,
+        event_data=event_data,
     )
 
 
@@ -259,7 +256,7 @@ def _quiet(last: TickInfo, tick: int) -> TickInfo:
     d.update(last.__dict__)
     d["tick"] = tick
     d["events"] = ()
-    d["event_terms"] = ()
+    d["event_data"] = ()
     return info
 
 
@@ -280,7 +277,7 @@ class ExecHandle:
         skipped: Ticks answered without a call so far.
 
     Raises:
-        UnknownSkillError, ParameterError, PrologError: from ``crs_exec_start/3``.
+        UnknownSkillError, ParameterError, PrologError: from ``crs_exec_open/3``.
 
     Example:
         >>> with Session() as s:                                # doctest: +SKIP

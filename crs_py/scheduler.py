@@ -11,7 +11,7 @@ One control tick (the paper's Fig. 11 loop):
    T and quantise each active (direction, quantity) against its current range.
 2. Coordinate transformation: updated by the Sensor with the new tool pose.
 3. FSA: every live automaton steps in Prolog, in ONE bridge call
-   (``crs_exec_tick/5``): the parallel processes of a product step in the same
+   (``crs_exec_step/3``): the parallel processes of a product step in the same
    tick; when a stage reaches its Final, Prolog routes that Out message to the
    next serial process (or to an adjustment) within the same call.
 4. Robot: the per-direction outputs (mode, up/down/hold, range) become a tool
@@ -99,39 +99,6 @@ class SchedulerConfig:
 FORCE_LEVELS: tuple[str, ...] = (
     "contact_force_n", "pressing_force_n", "butting_force_n", "seating_force_n")
 
-#: Events whose last argument is the Final state of the stage that ended.
-_FINAL_EVENTS = ("switch", "stage_end", "adjust", "adjusted", "fail")
-
-
-def _split_args(text: str) -> list[str]:
-    """Top-level arguments of a compound term's text: ``f(a,g(b,c),[d])`` -> a, g(b,c), [d]."""
-    open_at = text.find("(")
-    if open_at < 0 or not text.endswith(")"):
-        return []
-    args: list[str] = []
-    depth = 0
-    start = open_at + 1
-    for i in range(open_at + 1, len(text) - 1):
-        ch = text[i]
-        if ch in "([{":
-            depth += 1
-        elif ch in ")]}":
-            depth -= 1
-        elif ch == "," and depth == 0:
-            args.append(text[start:i])
-            start = i + 1
-    args.append(text[start:-1])
-    return args
-
-
-def _final_of_event(event: str) -> str | None:
-    """The Final state an executor event carries, e.g. ``[d2-[l,s]]``, or None."""
-    if event.split("(", 1)[0] not in _FINAL_EVENTS:
-        return None
-    args = _split_args(event)
-    return args[-1] if args else None
-
-
 class ProcessTimeout(CrsError):
     """A process ran past its time limit."""
 
@@ -180,6 +147,8 @@ class Scheduler:
         self.records: list[TickRecord] = []
         self.steps: list[Step] = []
         self.events: list[tuple[float, str]] = []
+        #: Whether the task started an ``insert`` skill (from the events' data).
+        self.ran_insert = False
         self.peak_force_n = 0.0
         #: The Sensor's tare of this run (None without one).
         self.tare: Tare | None = None
@@ -229,7 +198,7 @@ class Scheduler:
         world = self.cell.world
         # Ground truth, never belief: a task that ran an insert skill succeeds
         # only if the shaft is really at the bottom of the hole.
-        inserts = any(ev.startswith("skill_start(insert(") for _, ev in self.events)
+        inserts = self.ran_insert
         inserted = bool(world.inserted())
         success = reason == "success" and (inserted or not inserts)
         if reason == "success" and not success:
@@ -333,8 +302,9 @@ class Scheduler:
         """Mirror skill and stage lifecycle from the executor's view of this tick.
 
         A stage whose phase is replaced has ended. Its Final (the Out message
-        handed to the next serial process) is the state carried by this
-        tick's ``switch``/``stage_end``/``adjust``/``adjusted``/``fail`` event.
+        handed to the next serial process) is the one this tick's events
+        carry (:attr:`~crs_py.exec_handle.Event.final`: Prolog says which
+        events carry one).
         """
         if not info.events:
             stage, skill_live = live.get("stage"), live.get("skill")
@@ -342,16 +312,12 @@ class Scheduler:
                     and skill_live is not None and skill_live.name == info.skill):
                 return  # a quiet tick: nothing started or ended
         final = ""
-        terms = info.event_terms
-        for k, ev in enumerate(info.events):
-            self.events.append((t_s, ev))
-            if terms is not None:  # the real-time API: the arguments come apart
-                term = terms[k]
-                carried = term[-1] if term[0] in _FINAL_EVENTS and len(term) > 1 else None
-            else:
-                carried = _final_of_event(ev)
-            if carried is not None:
-                final = carried
+        for ev in info.event_data:
+            self.events.append((t_s, ev.text))
+            if ev.final:
+                final = ev.final
+            if ev.kind == "skill_start" and ev.subject == "insert":
+                self.ran_insert = True
         skill = info.skill if info.skill != "none" else ""  # "none": the task has ended
         phase = info.phase if info.phase != "none" else ""
         if not final:

@@ -9,11 +9,6 @@
             crs_skills_json/1,
             crs_catalog_json/1,
             crs_catalog/1,
-            crs_exec_start/3,
-            crs_exec_tick_json/3,
-            crs_exec_tick/5,
-            crs_exec_info_json/2,
-            crs_exec_stop/1,
             crs_exec_open/3,
             crs_exec_step/3,
             crs_exec_step/5,
@@ -66,19 +61,6 @@ default directions: a one-argument skill `d2`, a two-argument one
 :- use_module(knowledge_base).
 :- use_module(executor).
 :- use_module(verify).
-
-%!  exec_handle(?Id, ?Exec) is nondet.
-%
-%   The execution state `exec/8` of handle Id of the handle-based API
-%   (crs_exec_start/3), one fact per open Id.
-
-:- dynamic exec_handle/2.
-
-%!  exec_counter(?Id) is semidet.
-%
-%   The last Id handed out by crs_exec_start/3; absent before the first.
-
-:- dynamic exec_counter/1.
 
                  /*******************************
                  *            PARSING           *
@@ -696,7 +678,7 @@ to_atom(X, A) :-
     (   atom(X) -> A = X ; atom_string(A, X) ).
 
                  /*******************************
-                 *   HANDLE-BASED EXECUTION     *
+                 *       TIME LIMITS, RANGES    *
                  *******************************/
 
 %!  crs_time_limit(+ProcessText, -Seconds) is semidet.
@@ -745,122 +727,6 @@ force_range_row([S, D, Lo, Hi], [SA, D, Lo, Hi]) :-
     term_text(S, ST),
     atom_string(SA, ST).
 
-%!  crs_exec_start(+TaskText, +Variant, -Id) is det.
-%
-%   Start TaskText for the real-time scheduler; Id (an integer) names the
-%   execution state kept in the Prolog database for crs_exec_tick_json/3.
-
-crs_exec_start(TaskText, Variant, Id) :-
-    crs_parse_process(TaskText, Task),
-    exec_start(Task, Variant, Exec),
-    (   retract(exec_counter(N0)) -> true ; N0 = 0 ),
-    Id is N0 + 1,
-    assertz(exec_counter(Id)),
-    assertz(exec_handle(Id, Exec)).
-
-%!  crs_exec_tick_json(+Id, +InputsText, -Json) is det.
-%
-%   One tick of execution Id. InputsText is Prolog text
-%   `[d2-in(less,more)]` or JSON `{"d2": ["less","more"]}`. Json is as
-%   crs_exec_info_json/2 after the tick.
-
-crs_exec_tick_json(Id, InputsText, Json) :-
-    text_to_string(InputsText, S),
-    (   catch(json_text_term(S, JSON), _, fail)
-    ->  json_tick(JSON, Inputs)
-    ;   term_string(Inputs, S, [module(crs)])
-    ),
-    exec_tick_id(Id, Inputs, Json).
-
-%!  crs_exec_tick(+Id, +Dirs, +ForceIns, +PosIns, -Json) is det.
-%
-%   As crs_exec_tick_json/3 with flat lists of atoms (or strings): Dirs
-%   `[d1,d2]`, ForceIns `[less,suit]`, PosIns `[more,suit]`.
-
-crs_exec_tick(Id, Dirs, ForceIns, PosIns, Json) :-
-    must_be(list, Dirs),
-    must_be(list, ForceIns),
-    must_be(list, PosIns),
-    maplist(flat_input, Dirs, ForceIns, PosIns, Inputs),
-    exec_tick_id(Id, Inputs, Json).
-
-%!  flat_input(+Dir, +ForceIn, +PosIn, -Input) is det.
-%
-%   The input `Dir-in(ForceIn, PosIn)` from atoms or strings, every value
-%   as an atom.
-
-flat_input(D0, F0, P0, D-in(F, P)) :-
-    maplist(to_atom, [D0, F0, P0], [D, F, P]).
-
-%!  exec_tick_id(+Id, +Inputs, -Json) is det.
-%
-%   One exec_tick/5 of the stored execution Id with Inputs; stores the new
-%   state and gives its JSON (crs_exec_info_json/2).
-%
-%   @error existence_error(execution, Id)
-
-exec_tick_id(Id, Inputs, Json) :-
-    exec_by_id(Id, Exec0),
-    exec_tick(Exec0, Inputs, Exec, _, _),
-    retractall(exec_handle(Id, _)),
-    assertz(exec_handle(Id, Exec)),
-    exec_json(Exec, Json).
-
-%!  crs_exec_info_json(+Id, -Json) is det.
-%
-%   JSON of execution Id: tick, status (running|success|fail), reason,
-%   skill, phase, states, commands (per direction {mode, output,
-%   range [PLo,PHi,FLo,FHi] in m and N}), active (directions the next tick
-%   needs) and events (of the last tick).
-
-crs_exec_info_json(Id, Json) :-
-    exec_by_id(Id, Exec),
-    exec_json(Exec, Json).
-
-%!  crs_exec_stop(+Id) is det.
-%
-%   Forget execution Id.
-
-crs_exec_stop(Id) :-
-    retractall(exec_handle(Id, _)).
-
-%!  exec_by_id(+Id, -Exec) is det.
-%
-%   The stored state of execution Id of the handle-based API.
-%
-%   @error type_error(integer, Id)
-%   @error existence_error(execution, Id)
-
-exec_by_id(Id, Exec) :-
-    must_be(integer, Id),
-    (   exec_handle(Id, Exec)
-    ->  true
-    ;   existence_error(execution, Id)
-    ).
-
-%!  exec_json(+Exec, -Json) is det.
-%
-%   JSON text of the execution state Exec, as described for
-%   crs_exec_info_json/2.
-
-exec_json(Exec, Json) :-
-    Exec = exec(_, _, _, _, Tick, _, _, _),
-    exec_status(Exec, Status),
-    status_parts(Status, ST, Reason),
-    exec_where(Exec, Skill, Phase),
-    exec_states(Exec, States),
-    exec_commands(Exec, Cmds),
-    exec_active(Exec, Active),
-    exec_tick_events(Exec, Evs),
-    term_text(Skill, SkT),
-    phase_text(Phase, PT),
-    states_dict(States, SD),
-    commands_dict(Cmds, CD),
-    pairs_keys(Active, ActiveDirs),
-    maplist(event_text, Evs, ET),
-    json_text(_{tick: Tick, status: ST, reason: Reason, skill: SkT, phase: PT,
-                states: SD, commands: CD, active: ActiveDirs, events: ET}, Json).
-
 %!  status_parts(+Status, -StatusName, -Reason) is det.
 %
 %   Split an executor status into `running`, `success` or `fail` and the
@@ -878,8 +744,8 @@ status_parts(done(fail(R)), fail, RT) :-
 /*  The per-tick API of the scheduler (docs/performance.md). One call per
     control tick, crs_exec_step/3, with one integer in and, on most ticks,
     one integer out: a bridge round trip costs about 5 us, but every list
-    cell and atom converted by the bridge costs 1-3 us more, and writing
-    the JSON of crs_exec_tick/5 costs about 55 us. So:
+    cell and atom converted by the bridge costs 1-3 us more, and
+    writing the JSON of a whole view costs about 55 us. So:
 
       - Inputs are packed into one integer (crs_input_code/4).
       - The reply is the tick number (an integer) for a quiet tick
@@ -888,7 +754,7 @@ status_parts(done(fail(R)), fail, RT) :-
         sections that carry only what changed (crs_exec_view/2 gives all
         of them). Nothing in it is term text that Python must parse:
         states are integer codes, commands carry their numbers, events
-        come with their arguments' texts apart.
+        are four atoms each (kind, subject, Final, text).
       - An integer reply says more than "nothing changed": the
         executor is at a fixpoint for this InputCode, so every later
         tick with the same InputCode is quiet again, with the same
@@ -911,12 +777,14 @@ status_parts(done(fail(R)), fail, RT) :-
       s, N, Dir, State...                 product state per direction
       c, N, Dir, Mode, Output, PLo, PHi, FLo, FHi...
       o, N, Dir, Output...                outputs alone (same mode, range)
-      e, N, Kind, Text, K, Arg1..ArgK...  events of this tick
+      e, N, Kind, Subject, Final, Text... events of this tick
 
     State is the integer 4*F + P of the state [F,P] with the codes msl 0,
     m 1, s 2, l 3 (state_code/2), or the state's text if it is not such
-    a pair. Skill, Phase, Text and the Args are atoms of the texts of
-    crs_exec_info_json/2 (an Arg as written inside its event). A section
+    a pair. Skill and Phase are atoms of their texts. An event is four
+    atoms (event_fields/3): its name, the name of its first argument (the
+    skill or stage it is about), the text of the Final state it carries
+    ('' for none) and its own text, for the event log. A section
     is present when its content changed in this tick: w, s and c when
     the skill or the phase changed, s and o when only a state did, e when
     there are events. Commands and outputs list the directions of the
@@ -1431,8 +1299,8 @@ command_fields(D-cmd(M, O, range(PLo, PHi, FLo, FHi)),
 
 %!  events_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The section `e, N, Kind, Text, K, Arg1..ArgK...` of the N events of
-%   the last tick of Exec.
+%   The section `e, N, Kind, Subject, Final, Text...` of the N events of
+%   the last tick of Exec (event_fields/3).
 
 events_fields(Exec, [e, N|Fields], Tail) :-
     exec_tick_events(Exec, Evs),
@@ -1441,31 +1309,50 @@ events_fields(Exec, [e, N|Fields], Tail) :-
 
 %!  event_fields(+Event, -Fields, ?Tail) is det.
 %
-%   Fields (a difference list ending in Tail) of the event `ev(_, E)`:
-%   its functor name, its text, its arity K and the texts of its K
-%   arguments, each as written inside E (priority 999).
+%   Fields (a difference list ending in Tail) of the event `ev(_, E)`,
+%   four atoms:
+%
+%     - Kind, the name of E (`skill_start`, `switch`...);
+%     - Subject, the name of E's first argument: the skill, stage or
+%       result the event is about (`insert` for
+%       `skill_start(insert(d2))`), '' when E has no argument;
+%     - Final, the text of the Final state E carries (event_final/2),
+%       written as inside E, '' when it carries none;
+%     - Text, the text of E (for the run's event log, not to be parsed).
 
-event_fields(ev(T, E), [Kind, Text, K|Args], Tail) :-
+event_fields(ev(T, E), [Kind, Subject, Final, Text|Tail], Tail) :-
     event_text(ev(T, E), TextS),
     atom_string(Text, TextS),
     (   compound(E)
-    ->  compound_name_arguments(E, Kind, EArgs)
+    ->  compound_name_arguments(E, Kind, [A1|_]),
+        (   compound(A1)
+        ->  compound_name_arity(A1, Subject, _)
+        ;   atomic(A1)
+        ->  Subject = A1
+        ;   Subject = ''
+        )
     ;   Kind = E,
-        EArgs = []
+        Subject = ''
     ),
-    length(EArgs, K),
-    foldl(arg_field, EArgs, Args, Tail).
+    (   event_final(E, F)
+    ->  with_output_to(atom(Final),
+                       write_term(F, [quoted(true), numbervars(true), module(crs),
+                                      priority(999)]))
+    ;   Final = ''
+    ).
 
-%!  arg_field(+Arg, -Fields, ?Tail) is det.
+%!  event_final(+Event, -Final) is semidet.
 %
-%   Fields (a difference list ending in Tail) of one event argument: its
-%   text as an atom, written as inside a compound term.
+%   The Final state that Event carries: the Out message of the stage that
+%   ended (stage_end/2, switch/3), the state an adjustment starts or ends
+%   at (adjust/3, adjusted/3), or why a skill failed (fail/2). Fails for
+%   the other events.
 
-arg_field(Arg, [A|Fs], Fs) :-
-    with_output_to(string(S),
-                   write_term(Arg, [quoted(true), numbervars(true), module(crs),
-                                    priority(999)])),
-    atom_string(A, S).
+event_final(stage_end(_, F), F).
+event_final(switch(_, _, F), F).
+event_final(adjust(_, _, F), F).
+event_final(adjusted(_, _, F), F).
+event_final(fail(_, F), F).
 
                  /*******************************
                  *        KNOWLEDGE BASE        *

@@ -103,22 +103,6 @@ test(dry_run_json_json_script) :-
 test(dry_run_missing_direction, [error(existence_error(input, d1), _)]) :-
     crs_dry_run_json(fit, new, '[{"d2":["suit","suit"]}]', _).
 
-test(exec_handle_roundtrip) :-
-    crs_exec_start(peg_in_hole, new, Id),
-    crs_exec_info_json(Id, J0),
-    json(J0, D0),
-    assertion(D0.status == "running"),
-    assertion(D0.active == ["d2"]),
-    crs_exec_tick_json(Id, '{"d2":["less","more"]}', J1),
-    json(J1, D1),
-    assertion(D1.tick == 1),
-    assertion(D1.commands.d2.output == "down"),
-    crs_exec_tick(Id, [d2], [suit], [suit], J2),
-    json(J2, D2),
-    assertion(D2.tick == 2),
-    crs_exec_stop(Id),
-    catch(crs_exec_info_json(Id, _), error(existence_error(execution, Id), _), true).
-
 test(catalog_lists_every_kind_with_file_and_line) :-
     crs_catalog_json(J),
     json(J, L),
@@ -172,8 +156,8 @@ section_(c, Items) --> [c, N], { M is 7*N, length(Items, M) }, Items.
 section_(o, Items) --> [o, N], { M is 2*N, length(Items, M) }, Items.
 section_(e, Evs) --> [e, N], { length(Evs, N) }, events_(Evs).
 
-events_([ev(Kind, Text, Args)|Evs]) -->
-    [Kind, Text, K], { length(Args, K) }, Args, events_(Evs).
+events_([ev(Kind, Subject, Final, Text)|Evs]) -->
+    [Kind, Subject, Final, Text], events_(Evs).
 events_([]) --> [].
 
 section(Tag, Sections, Items) :-
@@ -207,8 +191,8 @@ test(exec_view_sections) :-
     section(c, Ss, [d2, position, hold, PLo, _, _, _]),
     assertion(float(PLo)),
     section(e, Ss, Evs),
-    assertion(Evs == [ev(skill_start, 'skill_start(touch(d2))', ['touch(d2)']),
-                      ev(stage_start, 'stage_start(approach_to(d2))', ['approach_to(d2)'])]).
+    assertion(Evs == [ev(skill_start, touch, '', 'skill_start(touch(d2))'),
+                      ev(stage_start, approach_to, '', 'stage_start(approach_to(d2))')]).
 
 test(exec_step_reply_only_what_changed) :-
     crs_exec_open('touch(d2)', new, Id),
@@ -224,9 +208,9 @@ test(exec_step_reply_only_what_changed) :-
     sections(R4, _, S4),
     assertion(section(w, S4, ['touch(d2)', 'touch_to(d2)', d2])),
     assertion(section(c, S4, [d2, force, _, _, _, _, _])),
-    section(e, S4, [ev(Kind, Text, [From, To|_])|_]),
-    assertion(Kind-From-To == switch-'approach_to(d2)'-'touch_to(d2)'),
-    assertion(sub_atom(Text, 0, _, _, 'switch(approach_to(d2),touch_to(d2)')),
+    section(e, S4, [ev(Kind, Subject, Final, Text)|_]),
+    assertion(Kind-Subject-Final == switch-approach_to-'[d2-[l,s]]'),
+    assertion(Text == 'switch(approach_to(d2),touch_to(d2),[d2-[l,s]])'),
     crs_input_code([d2], [suit], [suit], C3),
     crs_exec_step(Id, C3, _),
     crs_exec_step(Id, C3, R6),

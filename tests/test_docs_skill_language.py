@@ -169,9 +169,11 @@ INLINE: list[tuple[str, str, str]] = [
     ("dry_run_json", "ScriptText `'[[d2-in(less,more)], ...]'`",
      "crs_dry_run_json('touch(d2)', new, '[[d2-in(less,more)], [d2-in(less,suit)], [d2-in(less,suit)], "
      "[d2-in(suit,suit)], [d2-in(suit,suit)]]', J), atom_json_dict(J, D, []), get_dict(success, D, true)"),
-    ("exec", "`crs_exec_start(peg_in_hole, new, Id)`, Id an integer",
-     "crs_exec_start(peg_in_hole, new, Id), integer(Id), "
-     "crs_exec_tick(Id, [d1,d2], [less,suit], [more,suit], J), atom_json_dict(J, _, []), crs_exec_stop(Id)"),
+    ("exec", "`crs_exec_open(peg_in_hole, new, Id)`, Id an integer",
+     "crs_exec_open(peg_in_hole, new, Id), integer(Id), crs_input_code([d2], [less], [more], C), "
+     "crs_exec_step(Id, C, [1, running, ''|_]), crs_exec_close(Id)"),
+    ("force_ranges", "`crs_task_force_ranges(peg_in_hole, Rows)`",
+     "crs_task_force_ranges(peg_in_hole, Rows), Rows = [[S, D, Lo, Hi]|_], atom(S), atom(D), Lo < Hi"),
     ("parse", "`'fit'` gives `fit(d1,d2)`, `'touch'` gives `touch(d2)`",
      "crs_parse_process(fit, P1), P1 == fit(d1,d2), crs_parse_process(touch, P2), P2 == touch(d2)"),
     ("time_limit", "`crs_time_limit('touch_to(d2)', S)`",

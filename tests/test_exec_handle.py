@@ -1,4 +1,4 @@
-"""ExecHandle: the one-call-per-tick real-time API against the JSON API of crs.pl.
+"""ExecHandle: the one-call-per-tick real-time API, its changes against its whole views.
 
 Real SWI-Prolog through the bridge, no simulator: the qualitative inputs are
 seeded random draws, so every path of the executor the draws reach (switches,
@@ -13,7 +13,7 @@ from collections.abc import Iterator
 import pytest
 
 from crs_py.errors import CrsError, ParameterError, PrologError
-from crs_py.exec_handle import ExecHandle, TickInfo, apply_reply, input_code
+from crs_py.exec_handle import Event, ExecHandle, apply_reply, input_code
 from crs_py.session import Session
 
 VALUES = ("less", "suit", "suit", "more")
@@ -25,20 +25,15 @@ def session() -> Iterator[Session]:
         yield s
 
 
-def _json_tick(session: Session, jid: int, dirs: list[str], f: list[str], p: list[str]) -> TickInfo:
-    out = session.call("crs", "crs_exec_tick", [jid, dirs, f, p], 1)
-    assert out is not None
-    return TickInfo.from_json(str(out[0]))
-
-
 @pytest.mark.parametrize("variant", ["new", "legacy"])
 @pytest.mark.parametrize("task", ["touch(d2)", "fit(d1,d2)", "peg_in_hole"])
-def test_same_views_as_the_json_api(session: Session, task: str, variant: str) -> None:
-    """Every tick's TickInfo equals the one decoded from crs_exec_tick/5's JSON.
+def test_changes_add_up_to_the_whole_view(session: Session, task: str, variant: str) -> None:
+    """Every tick's TickInfo, built from the changes, equals the whole view of the state.
 
     The handle skips the bridge calls of ticks that repeat a quiet tick's
     inputs (and hands them to Prolog with the next call, or before
-    ``info()``); the JSON API is called every tick.
+    ``info()``); the reference handle calls Prolog every tick and fetches
+    the whole view (``crs_exec_view/2``) after it.
     """
     rng = random.Random(f"{task}-{variant}")
     seen: set[str] = set()
@@ -47,16 +42,11 @@ def test_same_views_as_the_json_api(session: Session, task: str, variant: str) -
     skipped = 0
     for _run in range(100):
         handle = ExecHandle(session, task, variant)
-        out = session.call("crs", "crs_exec_start", [task, variant], 1)
-        assert out is not None
-        jid = out[0]
-        assert isinstance(jid, int)
-        ref_out = session.call("crs", "crs_exec_info_json", [jid], 1)
-        assert ref_out is not None
+        ref_handle = ExecHandle(session, task, variant, skip_quiet=False)
         info = handle.info()
-        assert info == TickInfo.from_json(str(ref_out[0]))
+        assert info == ref_handle.info()
         held: dict[str, tuple[str, str]] = {}
-        seen.update(ev.split("(", 1)[0] for ev in info.events)
+        seen.update(ev.kind for ev in info.event_data)
         try:
             for _ in range(300):
                 if info.status != "running":
@@ -71,19 +61,21 @@ def test_same_views_as_the_json_api(session: Session, task: str, variant: str) -
                 p = [held[d][1] for d in dirs]
                 prev = info
                 info = handle.tick(dirs, f, p)
-                ref = _json_tick(session, jid, dirs, f, p)
-                assert info == ref, (info, ref)
+                stepped = ref_handle.tick(dirs, f, p)
+                ref = ref_handle.info()
+                assert info == ref == stepped, (info, ref)
+                assert info.event_data == stepped.event_data
                 ticks += 1
                 if info.states is not prev.states:
                     changed_ticks += 1
-                seen.update(ev.split("(", 1)[0] for ev in info.events)
+                seen.update(ev.kind for ev in info.event_data)
             # The view fetched whole agrees with the one kept by applying changes.
             assert handle.info() == info
             assert handle.calls + handle.skipped == info.tick
             skipped += handle.skipped
         finally:
             handle.close()
-            session.call("crs", "crs_exec_stop", [jid], 0)
+            ref_handle.close()
     print(task, variant, ticks, changed_ticks, sorted(seen))
     assert ticks > 150 and 0 < changed_ticks < ticks
     assert 0 < skipped < ticks
@@ -188,7 +180,27 @@ def test_apply_reply_rejects_unknown_sections() -> None:
 
 def test_reply_states_are_codes_events_come_apart() -> None:
     info = apply_reply(None, [4, "running", "", "s", 1, "d2", 9,
-                              "e", 1, "switch", "switch(a,b,[d2-[s,m]])", 3, "a", "b", "[d2-[s,m]]"])
+                              "e", 2, "switch", "a", "[d2-[s,m]]", "switch(a,b,[d2-[s,m]])",
+                              "resume", "b", "", "resume(b)"])
     assert info.states == {"d2": "[s,m]"}
-    assert info.events == ("switch(a,b,[d2-[s,m]])",)
-    assert info.event_terms == (("switch", "a", "b", "[d2-[s,m]]"),)
+    assert info.events == ("switch(a,b,[d2-[s,m]])", "resume(b)")
+    assert info.event_data == (Event("switch", "a", "[d2-[s,m]]", "switch(a,b,[d2-[s,m]])"),
+                               Event("resume", "b", "", "resume(b)"))
+    with pytest.raises(CrsError, match="malformed reply"):
+        apply_reply(None, [4, "running", "", "e", 1, "switch", "a", "[d2-[s,m]]"])
+
+
+def test_events_carry_their_final_and_subject(session: Session) -> None:
+    """The switch of touch(d2) carries the Final [d2-[l,s]]; the start names the skill."""
+    handle = ExecHandle(session, "touch(d2)")
+    try:
+        start = handle.info()
+        assert [(e.kind, e.subject, e.final) for e in start.event_data] == [
+            ("skill_start", "touch", ""), ("stage_start", "approach_to", "")]
+        handle.tick(["d2"], ["less"], ["more"])
+        handle.tick(["d2"], ["less"], ["suit"])
+        info = handle.tick(["d2"], ["less"], ["suit"])
+        assert [(e.kind, e.subject, e.final) for e in info.event_data] == [
+            ("switch", "approach_to", "[d2-[l,s]]")]
+    finally:
+        handle.close()
