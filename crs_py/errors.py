@@ -9,7 +9,7 @@ run time (a sensor fault, an unreachable pose, a force-limit stop).
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Any, Sequence
 
 
 class CrsError(Exception):
@@ -121,7 +121,7 @@ class PrologError(CrsError):
         self.message = message
         super().__init__(detail or term)
 
-    def parts(self) -> dict[str, object]:
+    def parts(self) -> dict[str, Any]:
         """The structured fields, to build a copy with another detail text."""
         return {"functor": self.functor, "kind": self.kind, "culprits": self.culprits,
                 "context": self.context, "message": self.message}

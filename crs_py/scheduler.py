@@ -510,7 +510,7 @@ def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, flo
     rows = found[0] if found else None
     out: list[tuple[str, float, float]] = []
     for row in rows if isinstance(rows, list) else []:
-        skill, direction, lo, hi = row  # type: ignore[misc]
+        skill, direction, lo, hi = row
         out.append((f"{skill} along {direction}", float(lo), float(hi)))
     return out
 
