@@ -884,23 +884,27 @@ crs_exec_skip(Id, QuietCode, Skipped) :-
 %!  quiet_tick(!Exec, +Inputs, -Tick) is semidet.
 %
 %   The tick of a running execution in which no direction's state
-%   changes, done in place: what exec_tick/5 gives then is Exec with the
-%   tick advanced, no tick events and the states list re-ordered as
-%   executor:step_dir/6 leaves it (each stepped direction moved to the
-%   front, in stage order), because the phase did not end before the tick
-%   (exec_tick/5 settles every phase that ends), so with the same states
-%   it does not end now. Fails, changing nothing, when a state would
-%   change or an input is missing; exec_tick/5 then does the tick (and
-%   raises the error). This skips most of exec_tick/5 on most ticks of a
-%   run (docs/performance.md); the plunit tests check that the stored
+%   changes, done in place. The directions of the phase are stepped by
+%   the executor's own step_current/5; when every one of them stays in
+%   its state, what exec_tick/5 gives is Exec with the tick advanced, no
+%   tick events and the states list re-ordered as step_current/5 leaves
+%   it, because the phase did not end before the tick (exec_tick/5
+%   settles every phase that ends), so with the same states it does not
+%   end now. Fails, changing nothing, when a state would change or an
+%   input is missing; exec_tick/5 then does the tick (and raises the
+%   error). This skips settling, the commands and the reply on such
+%   ticks (docs/performance.md); the plunit tests check that the stored
 %   state stays equal to exec_tick/5's.
 
 quiet_tick(Exec, Inputs, Tick) :-
     Exec = exec(V, _, _, Cur, Tick0, _, TEvs, running),
     Cur = cur(_, _, _, _, Phase, States0, _),
     phase_entries(Cur, Phase, Entries),
-    foldl(quiet_dir(V, Inputs), Entries, States0, States),
+    maplist(has_input(Inputs), Entries),
     Tick is Tick0 + 1,
+    step_current(V, Tick, Inputs, Cur, Cur1),
+    arg(6, Cur1, States),
+    maplist(stays_in(States0, States), Entries),
     nb_setarg(5, Exec, Tick),
     (   TEvs == []
     ->  true
@@ -911,18 +915,25 @@ quiet_tick(Exec, Inputs, Tick) :-
     ;   nb_setarg(6, Cur, States)
     ).
 
-%!  quiet_dir(+Variant, +Inputs, +Entry, +States0, -States) is semidet.
+%!  has_input(+Inputs, +Entry) is semidet.
 %
-%   Step the direction of Entry with its input from Inputs; true, with
-%   that direction moved to the front of States, only when its state
-%   stays the same. Fails when Inputs lack the direction.
+%   Inputs hold an input for the direction of the control-skill Entry.
 
-quiet_dir(V, Inputs, D-cs(_, prims(Pos, Force), _, _, _, _), States0, [D-S|Rest]) :-
-    memberchk(D-in(FI, PI), Inputs),
-    selectchk(D-S, States0, Rest),
-    S = [F, P],
-    stays(V, Force, F, FI),
-    stays(V, Pos, P, PI).
+has_input(Inputs, D-_) :-
+    memberchk(D-_, Inputs).
+
+%!  stays_in(+States0, +States, +Entry) is semidet.
+%
+%   The direction of Entry has the same state in States as in States0,
+%   and that state is not `[msl,msl]`: a skill's directions start there
+%   without being settled (a stage whose sets hold it would end on the
+%   first tick), and the new variant's merge into it is a new state.
+
+stays_in(States0, States, D-_) :-
+    memberchk(D-S0, States0),
+    S0 \== [msl, msl],
+    memberchk(D-S, States),
+    S == S0.
 
 %!  crs_exec_view(+Id, -Reply) is det.
 %
@@ -1034,18 +1045,9 @@ qual_code(more, 2).
 
 %!  term_expansion(+Term, -Facts) is semidet.
 %
-%   Expand the markers `stays_table` and `input_digit_table` (of this
-%   module only) into the facts of stays/4 and input_digit/4.
+%   Expand the marker `input_digit_table` (of this module only) into the
+%   facts of input_digit/4.
 
-term_expansion(stays_table, Facts) :-
-    findall(stays(V, Prim, S, I),
-            ( fsa_variant(V),
-              primitive(Prim, _, _),
-              fsa_state(S),
-              fsa_input(I),
-              fsa_transition(V, Prim, S, I, S, _)
-            ),
-            Facts).
 term_expansion(input_digit_table, Facts) :-
     findall(input_digit(Digit, D, F, P),
             ( dir_code(D, DI),
@@ -1061,18 +1063,6 @@ term_expansion(input_digit_table, Facts) :-
 %   made at load time by term_expansion/2.
 
 input_digit_table.
-
-%!  stays(?Variant, ?Primitive, ?State, ?Input) is nondet.
-%
-%   The transition of Primitive (fsa_transition/6) from State on Input
-%   leaves it in State. The product state [F,P] of cs_step/7 stays the
-%   same exactly when both of its primitives' states stay (the new
-%   variant's merge into [msl,msl] is never a stay: msl is left on every
-%   input). The facts are made at load time by term_expansion/2 from
-%   fsa_transition/6, so a quiet tick looks up one fact per primitive
-%   instead of stepping the automata.
-
-stays_table.
 
 %!  rt_key(+Id, -Key) is det.
 %

@@ -9,6 +9,7 @@
             exec_states/2,
             exec_active/2,
             phase_entries/3,
+            step_current/5,
             dry_run/4,
             adjust_limit/1
           ]).
