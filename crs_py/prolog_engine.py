@@ -67,7 +67,6 @@ import importlib.resources
 import ctypes
 import itertools
 import os
-import re
 import signal
 import threading
 from dataclasses import dataclass
@@ -220,6 +219,7 @@ class _Api:
             "PL_atom_nchars", [_atom, _size_p], ctypes.c_char_p
         )
         self.unify = _fn("PL_unify", [_term, _term], _cint)
+        self.compare = _fn("PL_compare", [_term, _term], _cint)
         self.raise_exception = _fn("PL_raise_exception", [_term], _cint)
         self.register_foreign = _fn(
             "PL_register_foreign_in_module",
@@ -291,7 +291,9 @@ class PrologEngine:
         # Prolog errors of inner calls, kept (PL_record) until the outermost
         # call ends, so a foreign predicate can raise the same term again.
         self._records: dict[int, int] = {}
-        self._reraised: dict[str, BaseException] = {}
+        # The recorded terms raised again for a Python exception (see
+        # _raise_in_prolog), matched by their structure when they come back.
+        self._reraised: list[tuple[int, BaseException]] = []
         self._ids = itertools.count(1)
         self._token = f"{os.getpid()}-{id(self)}"
         # halt/0,1 seen during the running query (crs_bridge:halt_hook) and
@@ -694,8 +696,12 @@ class PrologEngine:
         """Map a Prolog exception term on the Python exception to raise."""
         api = self._api
         text = self._text(exc_term, _CVT_WRITEQ) or "<unprintable Prolog exception>"
-        if self._reraised and _shape(text) in self._reraised:
-            return self._reraised.pop(_shape(text))
+        if self._reraised:
+            back = api.new_term_ref()
+            for k, (record, raised) in enumerate(self._reraised):
+                if api.recorded(record, back) and self._same_shape(back, exc_term):
+                    del self._reraised[k]
+                    return raised
         formal = api.new_term_ref()
         if self._is(exc_term, "error", 2) and api.get_arg(1, exc_term, formal):
             arg1 = api.new_term_ref()
@@ -716,6 +722,31 @@ class PrologEngine:
                 if what == "parameter":
                     return ParameterError(shown, hide_variables(f"unknown parameter ({text})"))
         return PrologError(text, hide_variables(f"Prolog error: {text}"), **self._parts(exc_term))
+
+    def _same_shape(self, a: int, b: int) -> bool:
+        """Whether two terms are equal up to the names of their variables.
+
+        A term copied by ``PL_recorded`` has fresh variables; this tells it
+        from another term by its structure (functors, atoms, numbers).
+        """
+        api = self._api
+        kind = api.term_type(a)
+        if kind != api.term_type(b):
+            return False
+        if kind == api.t_var:
+            return True
+        if kind in (api.t_atom, api.t_int, api.t_float, api.t_string, api.t_nil):
+            return bool(api.compare(a, b) == 0)
+        shape = self._name_arity(a)
+        if shape is None or shape != self._name_arity(b):
+            return False
+        arg_a, arg_b = api.new_term_ref(), api.new_term_ref()
+        for i in range(1, shape[1] + 1):
+            api.get_arg(i, a, arg_a)
+            api.get_arg(i, b, arg_b)
+            if not self._same_shape(arg_a, arg_b):
+                return False
+        return True
 
     def _name_arity(self, term: int) -> tuple[str, int] | None:
         """The name and arity of an atom or compound term, else None."""
@@ -842,9 +873,7 @@ class PrologEngine:
         if record is not None:
             term = api.new_term_ref()
             if api.recorded(record, term):
-                text = self._text(term, _CVT_WRITEQ)
-                if text is not None:
-                    self._reraised[_shape(text)] = exc
+                self._reraised.append((record, exc))
                 return int(api.raise_exception(term))
         key = next(self._ids)
         self._pending[key] = exc
@@ -1047,25 +1076,15 @@ def _load_message(raw: Value) -> LoadMessage:
     """A LoadMessage from consult_checked's [Kind, File, Line, Column, Text]."""
     if isinstance(raw, list) and len(raw) == 5:
         kind, file, line, column, text = raw
-        # Prolog's own text of a syntax error starts with its location
-        # (0-based column); the exception already names it, 1-based.
-        detail = re.sub(r"^\S+:\d+:\d+: ", "", str(text))
+        # Prolog strips the location its own text of a syntax error starts
+        # with (crs_bridge:strip_location/2): the fields name it.
         return LoadMessage(
             str(kind), str(file),
             line if isinstance(line, int) else 0,
             column if isinstance(column, int) else 0,
-            detail,
+            str(text),
         )
     return LoadMessage("error", "", 0, 0, str(raw))
-
-
-def _shape(text: str) -> str:
-    """A term's writeq text with its variable names blanked (``_123`` to ``_``).
-
-    A term copied by ``PL_recorded`` has fresh variables, so its text differs
-    from the original's only in those names.
-    """
-    return re.sub(r"(?<![A-Za-z0-9_'])_G?\d+", "_", text)
 
 
 def _quote_string(text: str) -> str:

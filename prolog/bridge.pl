@@ -59,7 +59,40 @@ consult_checked(File, Module, If, Mode, Limit, Messages) :-
         catch(guarded(Limit, load(Mode, File, Module, If)), E,
               record_message(error, E, File)),
         erase(Ref)),
-    findall([K, F, L, C, T], retract(collected(K, F, L, C, T)), Messages).
+    findall([K, F, L, C, T],
+            ( retract(collected(K, F, L, C, T0)),
+              strip_location(T0, T)
+            ),
+            Messages).
+
+%!  strip_location(+Text0, -Text) is det.
+%
+%   Text0 without a leading `File:Line:Column: ` (File without white
+%   space, Line and Column digits), which Prolog's own text of a syntax
+%   error starts with: the message's fields already say where (Column
+%   1-based there, 0-based in the text).
+
+strip_location(Text0, Text) :-
+    (   once(sub_string(Text0, B, 2, After, ": ")),
+        sub_string(Text0, 0, B, _, Prefix),
+        \+ sub_string(Prefix, _, _, _, " "),
+        split_string(Prefix, ":", "", Parts),
+        append([File|_], [Line, Column], Parts),
+        File \== "",
+        digits(Line),
+        digits(Column)
+    ->  sub_string(Text0, _, After, 0, Text)
+    ;   Text = Text0
+    ).
+
+%!  digits(+Text) is semidet.
+%
+%   Text is one or more decimal digits.
+
+digits(Text) :-
+    string_codes(Text, Codes),
+    Codes \== [],
+    forall(member(Code, Codes), code_type(Code, digit)).
 
 %!  load(+Mode, +File, +Module, +If) is det.
 %

@@ -52,7 +52,17 @@ test(consult_checked_collects_syntax_errors,
      [cleanup(delete_file(File))]) :-
     temp_file_with("ok(2).\nbad( :- .\n", File),
     consult_checked(File, bridge_plt_other, true, trusted, 5, Msgs),
-    assertion(Msgs = [[error, File, 2, _, _]]).
+    assertion(Msgs = [[error, File, 2, 9, _]]),
+    Msgs = [[_, _, _, _, Text]],
+    assertion(sub_string(Text, 0, _, _, "Syntax error")).
+
+test(strip_location_only_a_location) :-
+    crs_bridge:strip_location("/tmp/a b:2:8: x", T1),
+    assertion(T1 == "/tmp/a b:2:8: x"),
+    crs_bridge:strip_location("/tmp/ab:2:8: Syntax error: end", T2),
+    assertion(T2 == "Syntax error: end"),
+    crs_bridge:strip_location("Refused: x", T3),
+    assertion(T3 == "Refused: x").
 
 test(consult_checked_checks_the_mode,
      [throws(error(type_error(oneof([safe, trusted]), careless), _))]) :-
