@@ -341,13 +341,15 @@ class Scheduler:
         """The time limit of a process: the config's by full name or functor
         (``touch_to``), else the skill files' ``time_limit/2``, else the default."""
         limits = self.config.time_limits_s
-        functor = name.split("(", 1)[0]
+        found = self.session.call("crs", "crs_process_limit", [name], 2)
+        if found is None:
+            raise CrsError(f"crs_process_limit failed for {name}")
+        functor, declared = found
         for key in (name, functor):
             if key in limits:
-                return limits[key]
-        declared = self.session.call("crs", "crs_time_limit", [name], 1)
-        if declared is not None and isinstance(declared[0], (int, float)):
-            return float(declared[0])
+                return limits[str(key)]
+        if isinstance(declared, (int, float)):
+            return float(declared)
         if kind == "skill":
             return self.config.default_skill_time_limit_s
         return self.config.default_time_limit_s

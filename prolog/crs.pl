@@ -18,6 +18,7 @@
             crs_input_code/4,
             crs_parse_process/2,
             crs_time_limit/2,
+            crs_process_limit/3,
             crs_task_force_ranges/2,
             reduce/2,
             dry_run/4,
@@ -693,6 +694,22 @@ crs_time_limit(ProcessText, Seconds) :-
     findall(S, ( member(P, Parts), time_limit_def(P, S) ), Limits),
     Limits \== [],
     min_list(Limits, Seconds).
+
+%!  crs_process_limit(+ProcessText, -Name, -Seconds) is det.
+%
+%   Name is the name of the process (of its first factor for a product:
+%   `approach_to` for `approach_to(d1)*keep_to_leave(d2)`), the key a
+%   scheduler's time limits may use besides the full text; Seconds is
+%   the time limit declared for it (crs_time_limit/2), or `none`.
+
+crs_process_limit(ProcessText, Name, Seconds) :-
+    crs_parse_process(ProcessText, Process),
+    flatten_op(*, Process, [First|_]),
+    functor(First, Name, _),
+    (   crs_time_limit(ProcessText, Seconds0)
+    ->  Seconds = Seconds0
+    ;   Seconds = none
+    ).
 
 %!  crs_task_force_ranges(+TaskText, -Rows) is det.
 %

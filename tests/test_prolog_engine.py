@@ -80,6 +80,23 @@ def test_prolog_error_carries_term_and_message(engine: PrologEngine) -> None:
     assert "not sufficiently instantiated" in str(info.value)
 
 
+def test_prolog_error_fields_come_from_the_term_structure(engine: PrologEngine) -> None:
+    """functor, kind, culprits, context and message are read from the term, not its text."""
+    with pytest.raises(PrologError) as err:
+        engine.call("user", "throw", [None], 0)  # an unbound ball: instantiation_error
+    assert (err.value.functor, err.value.kind) == ("error", "instantiation_error")
+    goal = "throw(error(domain_error(fsa_variant, f(x)), context(crs:crs_exec_open/3, 'no such variant')))"
+    with pytest.raises(PrologError) as err:
+        engine.once(goal)
+    e = err.value
+    assert (e.functor, e.kind, e.culprits) == ("error", "domain_error", ("fsa_variant", "f(x)"))
+    assert e.context == ("crs", "crs_exec_open", 3) and e.message == "no such variant"
+    with pytest.raises(PrologError) as err:
+        engine.once("throw(stop(time_limit(5), '', 0))")
+    assert (err.value.functor, err.value.kind, err.value.culprits) == ("stop", "time_limit", (5,))
+    assert err.value.context is None and err.value.message is None
+
+
 def test_unknown_procedure_is_an_error_not_a_failure(engine: PrologEngine) -> None:
     with pytest.raises(PrologError, match="existence_error\\(procedure"):
         engine.call("user", "no_such_predicate_xyz", [1], 0)
