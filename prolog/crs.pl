@@ -917,11 +917,11 @@ quiet_tick(Exec, Inputs, Tick) :-
     Exec = exec(V, _, _, Cur, Tick0, _, TEvs, running),
     Cur = cur(_, _, _, _, Phase, States0, _),
     phase_entries(Cur, Phase, Entries),
-    maplist(has_input(Inputs), Entries),
+    all_have_input(Entries, Inputs),
     Tick is Tick0 + 1,
     step_current(V, Tick, Inputs, Cur, Cur1),
     arg(6, Cur1, States),
-    maplist(stays_in(States0, States), Entries),
+    all_stay(Entries, States0, States),
     nb_setarg(5, Exec, Tick),
     (   TEvs == []
     ->  true
@@ -932,25 +932,31 @@ quiet_tick(Exec, Inputs, Tick) :-
     ;   nb_setarg(6, Cur, States)
     ).
 
-%!  has_input(+Inputs, +Entry) is semidet.
+%!  all_have_input(+Entries, +Inputs) is semidet.
 %
-%   Inputs hold an input for the direction of the control-skill Entry.
+%   Inputs hold an input for the direction of every control-skill entry
+%   of Entries.
 
-has_input(Inputs, D-_) :-
-    memberchk(D-_, Inputs).
+all_have_input([], _).
+all_have_input([D-_|Es], Inputs) :-
+    memberchk(D-_, Inputs),
+    all_have_input(Es, Inputs).
 
-%!  stays_in(+States0, +States, +Entry) is semidet.
+%!  all_stay(+Entries, +States0, +States) is semidet.
 %
-%   The direction of Entry has the same state in States as in States0,
-%   and that state is not `[msl,msl]`: a skill's directions start there
-%   without being settled (a stage whose sets hold it would end on the
-%   first tick), and the new variant's merge into it is a new state.
+%   The direction of every entry of Entries has the same state in States
+%   as in States0, and that state is not `[msl,msl]`: a skill's
+%   directions start there without being settled (a stage whose sets
+%   hold it would end on the first tick), and the new variant's merge
+%   into it is a new state.
 
-stays_in(States0, States, D-_) :-
+all_stay([], _, _).
+all_stay([D-_|Es], States0, States) :-
     memberchk(D-S0, States0),
     S0 \== [msl, msl],
     memberchk(D-S, States),
-    S == S0.
+    S == S0,
+    all_stay(Es, States0, States).
 
 %!  crs_exec_view(+Id, -Reply) is det.
 %
