@@ -344,7 +344,23 @@ test(time_limit_declared_in_a_user_file,
     % a product takes the smallest limit declared for one of its parts
     assertion(crs_time_limit('touch_to(d1)*keep_to_leave(d2)', 0.2)),
     assertion(crs_time_limit('fit(d1,d2)', 12)),
-    assertion(\+ crs_time_limit('approach_to(d2)', _)).
+    assertion(\+ crs_time_limit('approach_to(d2)', _)),
+    crs_process_limit('touch_to(d1)*keep_to_leave(d2)', Name, S1),
+    assertion(Name-S1 == touch_to-0.2),
+    crs_process_limit('approach_to(d2)', Name2, S2),
+    assertion(Name2-S2 == approach_to-none).
+
+test(task_force_ranges_are_flat_rows) :-
+    kb_reset,
+    crs_task_force_ranges(peg_in_hole, Rows),
+    assertion(Rows \== []),
+    forall(member(Row, Rows),
+           ( Row = [S, D, Lo, Hi],
+             assertion(atom(S)), assertion(atom(D)), assertion(Lo < Hi) )),
+    assertion(memberchk(['touch(d2)', d2, _, _], Rows)).
+
+test(task_force_ranges_unknown_task, [error(existence_error(skill, nosuch))]) :-
+    crs_task_force_ranges(nosuch, _).
 
 test(time_limit_must_be_positive,
      [ error(domain_error(positive_time_limit, 0)) ]) :-
