@@ -5,22 +5,6 @@ json(Atom, Dict) :- atom_json_dict(Atom, Dict, []).
 
 :- begin_tests(crs, [cleanup(kb_reset)]).
 
-test(exec_handle_roundtrip) :-
-    crs_exec_start(peg_in_hole, new, Id),
-    crs_exec_info_json(Id, J0),
-    json(J0, D0),
-    assertion(D0.status == "running"),
-    assertion(D0.active == ["d2"]),
-    crs_exec_tick_json(Id, '{"d2":["less","more"]}', J1),
-    json(J1, D1),
-    assertion(D1.tick == 1),
-    assertion(D1.commands.d2.output == "down"),
-    crs_exec_tick(Id, [d2], [suit], [suit], J2),
-    json(J2, D2),
-    assertion(D2.tick == 2),
-    crs_exec_stop(Id),
-    catch(crs_exec_info_json(Id, _), error(existence_error(execution, Id), _), true).
-
 test(kb_json_and_override) :-
     kb_reset,
     crs_kb_json(J0),
@@ -61,8 +45,8 @@ section_(c, Items) --> [c, N], { M is 7*N, length(Items, M) }, Items.
 section_(o, Items) --> [o, N], { M is 2*N, length(Items, M) }, Items.
 section_(e, Evs) --> [e, N], { length(Evs, N) }, events_(Evs).
 
-events_([ev(Kind, Text, Args)|Evs]) -->
-    [Kind, Text, K], { length(Args, K) }, Args, events_(Evs).
+events_([ev(Kind, Subject, Final, Text)|Evs]) -->
+    [Kind, Subject, Final, Text], events_(Evs).
 events_([]) --> [].
 
 section(Tag, Sections, Items) :-
@@ -96,8 +80,8 @@ test(exec_view_sections) :-
     section(c, Ss, [d2, position, hold, PLo, _, _, _]),
     assertion(float(PLo)),
     section(e, Ss, Evs),
-    assertion(Evs == [ev(skill_start, 'skill_start(touch(d2))', ['touch(d2)']),
-                      ev(stage_start, 'stage_start(approach_to(d2))', ['approach_to(d2)'])]).
+    assertion(Evs == [ev(skill_start, touch, '', 'skill_start(touch(d2))'),
+                      ev(stage_start, approach_to, '', 'stage_start(approach_to(d2))')]).
 
 test(exec_step_reply_only_what_changed) :-
     crs_exec_open('touch(d2)', new, Id),
@@ -113,9 +97,9 @@ test(exec_step_reply_only_what_changed) :-
     sections(R4, _, S4),
     assertion(section(w, S4, ['touch(d2)', 'touch_to(d2)', d2])),
     assertion(section(c, S4, [d2, force, _, _, _, _, _])),
-    section(e, S4, [ev(Kind, Text, [From, To|_])|_]),
-    assertion(Kind-From-To == switch-'approach_to(d2)'-'touch_to(d2)'),
-    assertion(sub_atom(Text, 0, _, _, 'switch(approach_to(d2),touch_to(d2)')),
+    section(e, S4, [ev(Kind, Subject, Final, Text)|_]),
+    assertion(Kind-Subject-Final == switch-approach_to-'[d2-[l,s]]'),
+    assertion(Text == 'switch(approach_to(d2),touch_to(d2),[d2-[l,s]])'),
     crs_input_code([d2], [suit], [suit], C3),
     crs_exec_step(Id, C3, _),
     crs_exec_step(Id, C3, R6),
@@ -249,7 +233,23 @@ test(time_limit_declared_in_a_user_file,
     % a product takes the smallest limit declared for one of its parts
     assertion(crs_time_limit('touch_to(d1)*keep_to_leave(d2)', 0.2)),
     assertion(crs_time_limit('fit(d1,d2)', 12)),
-    assertion(\+ crs_time_limit('approach_to(d2)', _)).
+    assertion(\+ crs_time_limit('approach_to(d2)', _)),
+    crs_process_limit('touch_to(d1)*keep_to_leave(d2)', Name, S1),
+    assertion(Name-S1 == touch_to-0.2),
+    crs_process_limit('approach_to(d2)', Name2, S2),
+    assertion(Name2-S2 == approach_to-none).
+
+test(task_force_ranges_are_flat_rows) :-
+    kb_reset,
+    crs_task_force_ranges(peg_in_hole, Rows),
+    assertion(Rows \== []),
+    forall(member(Row, Rows),
+           ( Row = [S, D, Lo, Hi],
+             assertion(atom(S)), assertion(atom(D)), assertion(Lo < Hi) )),
+    assertion(memberchk(['touch(d2)', d2, _, _], Rows)).
+
+test(task_force_ranges_unknown_task, [error(existence_error(skill, nosuch))]) :-
+    crs_task_force_ranges(nosuch, _).
 
 test(time_limit_must_be_positive,
      [ error(domain_error(positive_time_limit, 0)) ]) :-
