@@ -27,8 +27,6 @@ PATTERN = re.compile(
 STILL_PARSING = {
     "crs_py/live.py",       # the phase text adjust(Dir,CS) of a tick record
     "crs_py/outcome.py",    # reasons and Final states read back from their text
-    "crs_py/scheduler.py",  # events of the tick reply
-    "crs_py/session.py",    # error terms by their text
 }
 
 
