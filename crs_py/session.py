@@ -415,6 +415,7 @@ class Session:
         seed: int | None = None,
         time_limit_s: float | None = None,
         out: str | os.PathLike[str] | None = None,
+        force: bool = False,
         variant: str | None = None,
         trace: bool = True,
         observer: Observer | None = None,
@@ -439,6 +440,8 @@ class Session:
             out: A directory to write the run's files to, as ``crs run
                 --out`` does: trace.jsonl, summary.json, scenario.toml,
                 plot.png, final.png, run.gif (created with its parents).
+            force: With ``out``: replace another run's files there (as
+                ``crs run --force``); without it such a folder is refused.
             variant: ``"new"`` or ``"legacy"``; default :attr:`variant`.
             trace: Keep one :class:`~crs_py.trace.TickRecord` per control
                 tick in ``result.trace`` (positions in T, m; forces in T, N).
@@ -457,7 +460,8 @@ class Session:
                 names the known ones and the closest).
             ParameterError: A malformed task, a bad variant, seed or time
                 limit (nothing moved).
-            InputError: ``out`` is not a directory that can be created.
+            InputError: ``out`` is not a directory that can be created, or
+                it holds another run's files and ``force`` is not set.
         """
         import dataclasses
 
@@ -478,7 +482,7 @@ class Session:
         if out is not None:
             from crs_py import artefacts
 
-            out_dir = artefacts.prepare_out(os.fspath(out))
+            out_dir = artefacts.prepare_out(os.fspath(out), force=force)
             limit = (config or SchedulerConfig()).task_time_limit_s
             recorder = artefacts.artefact_observer(scenario, limit)
             trace = True

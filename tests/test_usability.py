@@ -184,11 +184,17 @@ def test_crs_examples_copies_the_packaged_examples(tmp_path: Path) -> None:
 
 def test_session_run_takes_seed_time_limit_and_out(tmp_path: Path) -> None:
     from crs_py import Session
-    from crs_py.errors import ParameterError, UnknownSkillError
+    from crs_py.errors import InputError, ParameterError, UnknownSkillError
     from crs_py.scenario import Scenario
 
     with Session(scenario=Scenario(seed=1)) as session:
         result = session.run("touch(d2)", seed=7, time_limit_s=0.3, out=tmp_path / "out")
+        with pytest.raises(InputError, match="another run"):  # nothing of the first run is lost
+            session.run("touch(d2)", seed=8, time_limit_s=0.1, out=tmp_path / "out")
+        again = session.run("touch(d2)", seed=7, time_limit_s=0.3, out=tmp_path / "again")
+        session.run("touch(d2)", seed=8, time_limit_s=0.1, out=tmp_path / "again", force=True)
+        assert json.loads((tmp_path / "again" / "summary.json").read_text())["scenario"]["seed"] == 8
+        assert again.reason == result.reason
         with pytest.raises(ParameterError, match="time_limit_s"):
             session.run("touch(d2)", time_limit_s=-1.0)
         with pytest.raises(UnknownSkillError, match="did you mean touch"):
