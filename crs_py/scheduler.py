@@ -163,8 +163,13 @@ class Scheduler:
 
     # ----------------------------------------------------------------- run
 
-    def run(self, task: str) -> RunResult:
+    def run(self, task: str, *, checked: bool = False) -> RunResult:
         """Run ``task`` to its end; never raises for a failure of the task itself.
+
+        Args:
+            task: The task as text.
+            checked: The caller has reduced ``task`` already (bad input is
+                ruled out); skip that reduction.
 
         Returns:
             The result. A task that ran an ``insert`` skill is judged from the
@@ -177,7 +182,8 @@ class Scheduler:
             UnknownSkillError, ParameterError: The task is not in the skill base
                 or is malformed (bad input, before anything moves).
         """
-        self.session.reduce(task)  # bad input before anything happens in the cell
+        if not checked:
+            self.session.reduce(task)  # bad input before anything happens in the cell
         try:
             levels: dict[str, list[float]] | None = self._tare(task)
         except SensorFault as exc:  # no reading to tare with: the run ends there, robot at rest
@@ -528,12 +534,14 @@ def run_task(
     trace: bool = True,
     observer: Observer | None = None,
     gui: bool = False,
+    checked: bool = False,
 ) -> RunResult:
     """Build a cell for ``scenario``, run ``task`` in it, close the cell.
 
     The scenario's part dimensions are given to the knowledge base first, so
     the ranges the automata use and the parts the simulator builds come from
-    the same numbers.
+    the same numbers. The task is reduced once, before anything is built
+    (``checked``: the caller has done so already).
 
     Raises:
         UnknownSkillError, ParameterError: Bad task or parameter (nothing moved).
@@ -541,14 +549,15 @@ def run_task(
     from crs_py.kb import part_facts
     from crs_py.rig import Cell
 
-    session.reduce(task)  # an unknown or malformed task: bad input, nothing built
+    if not checked:
+        session.reduce(task)  # an unknown or malformed task: bad input, nothing built
     kb = part_facts(scenario, session)
     scenario.check_force_ranges(task_force_ranges(session, task))  # before the world is built
     cell = Cell(scenario, gui=gui, kb=kb)
     try:
         result = Scheduler(
             session, cell, variant=variant, config=config, trace=trace, observer=observer
-        ).run(task)
+        ).run(task, checked=True)
         result.scenario = scenario
         return result
     finally:
