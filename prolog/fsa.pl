@@ -43,11 +43,18 @@ output "at" a state is well defined, see fsa_output/4):
   | l      | down     | down     | hold     | hold       |
   | check  | hold     | hold     | hold     | hold       |
 
+The tables are not written here: they are constructed from the
+primitives' nondeterministic description by subset construction and
+minimisation (fsa_construct.pl, which also defines what each variant
+does) and materialised as facts when this file is loaded (see
+term_expansion/2 below), so a lookup is a first-argument-indexed fact.
+
 @see docs/skill-language.md for the tables written out.
 */
 
 :- use_module(library(error)).
 :- use_module(library(lists)).
+:- use_module(fsa_construct, [target_table/3, target_outputs/3]).
 
 %!  primitive(?Prim, ?Quantity, ?Target) is nondet.
 %
@@ -122,83 +129,76 @@ check_primitive(Prim) :-
     ;   existence_error(primitive, Prim)
     ).
 
+%!  term_expansion(+Term, -Facts) is semidet.
+%
+%   Expand the markers `transition_table` and `output_table` (of this
+%   module only) into the facts of transition_row/6 and output_row/4,
+%   constructed by fsa_construct:target_table/3 and
+%   fsa_construct:target_outputs/3 for every variant and primitive, in
+%   the order of fsa_variant/1, primitive/3, fsa_state/1 and fsa_input/1.
+
+term_expansion(transition_table, Facts) :-
+    findall(transition_row(V, Prim, S0, I, S, O),
+            ( fsa_variant(V),
+              primitive(Prim, _, Target),
+              target_table(V, Target, Rows),
+              fsa_state(S0),
+              fsa_input(I),
+              memberchk(row(S0, I, S, O), Rows)
+            ),
+            Facts).
+term_expansion(output_table, Facts) :-
+    findall(output_row(V, Prim, S, O),
+            ( fsa_variant(V),
+              primitive(Prim, _, Target),
+              target_outputs(V, Target, Outputs),
+              fsa_state(S),
+              memberchk(S-O, Outputs)
+            ),
+            Facts).
+
+%!  transition_row(?Variant, ?Prim, ?State0, ?Input, ?State, ?Output) is nondet.
+%
+%   The facts of fsa_transition/6, made at load time by term_expansion/2.
+
+transition_table.
+
+%!  output_row(?Variant, ?Prim, ?State, ?Output) is nondet.
+%
+%   The facts of fsa_output/4, made at load time by term_expansion/2.
+
+output_table.
+
 %!  fsa_transition(?Variant, ?Prim, ?State0, ?Input, ?State, ?Output) is nondet.
 %
 %   The transition table of primitive Prim in Variant: in State0, on
 %   Input, the automaton moves to State and outputs Output. Total and
-%   deterministic in (Variant, Prim, State0, Input); enumerates all 192
-%   rows when called unbound.
+%   deterministic in (Variant, Prim, State0, Input), and det when those
+%   four are bound (a lookup of the facts transition_row/6, cut: the
+%   facts' index alone would leave a choicepoint); enumerates all rows
+%   when called unbound, in the order variant, primitive, state, input.
 
 fsa_transition(Variant, Prim, State0, Input, State, Output) :-
-    fsa_variant(Variant),
-    primitive(Prim, _, Target),
-    fsa_state(State0),
-    fsa_input(Input),
-    next_state(Variant, State0, Input, State),
-    target_output(Target, State, Output).
-
-%!  next_state(+Variant, +State0, +Input, -State) is det.
-%
-%   The transition function shared by all primitives of a variant.
-
-next_state(Variant, State0, Input, State) :-
-    row(Variant, State0, More, Suit, Less),
-    pick(Input, More, Suit, Less, State).
-
-%!  row(+Variant, +State0, -More, -Suit, -Less) is det.
-%
-%   The next states from State0 on input more, suit and less (the
-%   clauses cut, so both Variant and State0 must be bound).
-
-row(_, msl, m, s, l) :- !.
-row(legacy_direct, _, m, s, l) :- !.
-row(_, m, m, msl, msl) :- !.
-row(new, s, msl, s, msl) :- !.
-row(legacy, s, m, s, l) :- !.
-row(_, l, msl, msl, l).
-
-%!  pick(+Input, +More, +Suit, +Less, -State) is det.
-%
-%   Select the next state of a row by input.
-
-pick(more, S, _, _, S).
-pick(suit, _, S, _, S).
-pick(less, _, _, S, S).
+    (   nonvar(Variant),
+        nonvar(Prim),
+        nonvar(State0),
+        nonvar(Input)
+    ->  transition_row(Variant, Prim, State0, Input, State, Output),
+        !
+    ;   transition_row(Variant, Prim, State0, Input, State, Output)
+    ).
 
 %!  fsa_output(?Variant, ?Prim, ?State, ?Output) is nondet.
 %
 %   Output is what Prim outputs when it enters (or stays in) State. The
-%   same in both variants (Variant is accepted for symmetry).
+%   same in every variant (Variant is accepted for symmetry). Det when
+%   Variant, Prim and State are bound.
 
 fsa_output(Variant, Prim, State, Output) :-
-    fsa_variant(Variant),
-    primitive(Prim, _, Target),
-    fsa_state(State),
-    target_output(Target, State, Output).
-
-%!  target_output(+Target, +State, -Output) is det.
-%
-%   Output of a primitive with Target on entering State (the table in
-%   the module header).
-
-target_output(Target, State, Output) :-
-    out_row(Target, M, S, L, Msl),
-    pick_state(State, M, S, L, Msl, Output).
-
-%!  out_row(?Target, ?OutM, ?OutS, ?OutL, ?OutMsl) is nondet.
-%
-%   Outputs of a primitive with Target on entering m, s, l and msl.
-
-out_row(s, down, hold, up, hold).
-out_row(m, hold, up, up, hold).
-out_row(l, down, down, hold, hold).
-out_row(check, hold, hold, hold, hold).
-
-%!  pick_state(+State, +M, +S, +L, +Msl, -X) is det.
-%
-%   Select the entry of a row by state.
-
-pick_state(m, X, _, _, _, X).
-pick_state(s, _, X, _, _, X).
-pick_state(l, _, _, X, _, X).
-pick_state(msl, _, _, _, X, X).
+    (   nonvar(Variant),
+        nonvar(Prim),
+        nonvar(State)
+    ->  output_row(Variant, Prim, State, Output),
+        !
+    ;   output_row(Variant, Prim, State, Output)
+    ).

@@ -7,6 +7,8 @@
             primitive_nfa/3,            % +Variant, +Prim, -NFA
             primitive_dfa/3,            % +Variant, +Prim, -MinDFA
             construct_table/3,          % +Variant, +Prim, -Rows
+            target_table/3,             % +Variant, +Target, -Rows
+            target_outputs/3,           % +Variant, +Target, -Outputs
             table_markdown/3,           % +Variant, +Prim, -Markdown
             nfa_markdown/3              % +Variant, +Prim, -Markdown
           ]).
@@ -17,7 +19,6 @@
 :- use_module(library(lists)).
 :- use_module(library(ordsets)).
 :- use_module(library(pairs)).
-:- use_module(fsa, [primitive/3, check_variant/1, check_primitive/1]).
 
 /** <module> Subset construction and minimisation of Mealy automata
 
@@ -28,7 +29,17 @@ deterministic by subset construction and state minimisation
 (Hopcroft-Ullman). This module carries both algorithms, general over
 any finite Mealy automaton, and the hand-written nondeterministic
 description of each primitive from which they construct the tables of
-module `fsa`.
+module `fsa`: fsa.pl loads this module and materialises fsa_transition/6
+and fsa_output/4 as facts at load time from target_table/3 and
+target_outputs/3, so the variants (doubts/2 below) are defined here and
+nowhere else.
+
+The description depends only on a primitive's target (s, m, l or
+check) and the variant; the Prim-level predicates (primitive_nfa/3,
+construct_table/3, ...) look the target up in fsa:primitive/3. To keep
+the two modules free of a load-order cycle, this module does not import
+`fsa`: it calls it module-qualified and loads it at the end of this
+file, once everything here is defined.
 
 Terms
 -----
@@ -688,9 +699,27 @@ run_step(TransMap, Input, Output, State0, State) :-
 %   @error existence_error(primitive, Prim) for an unknown primitive.
 
 primitive_nfa(Variant, Prim, NFA) :-
-    check_variant(Variant),
-    check_primitive(Prim),
-    primitive(Prim, _Quantity, Target),
+    prim_target(Variant, Prim, Target),
+    target_nfa(Variant, Target, NFA).
+
+%!  prim_target(+Variant, +Prim, -Target) is det.
+%
+%   Check Variant and Prim (fsa:check_variant/1, fsa:check_primitive/1)
+%   and give Prim's Target (fsa:primitive/3).
+
+prim_target(Variant, Prim, Target) :-
+    fsa:check_variant(Variant),
+    fsa:check_primitive(Prim),
+    fsa:primitive(Prim, _Quantity, Target).
+
+%!  target_nfa(+Variant, +Target, -NFA) is det.
+%
+%   NFA is the nondeterministic description of a primitive with Target
+%   (s, m, l or check) in Variant; primitive_nfa/3 without the checks.
+
+target_nfa(Variant, Target, NFA) :-
+    must_be(atom, Variant),
+    must_be(atom, Target),
     findall(Q, quality(Q), Qs),
     findall(maybe(Q)-[Q], member(Q, Qs), Maybes),
     findall(belief(Q)-[Q], member(Q, Qs), Beliefs),
@@ -794,7 +823,15 @@ order_output(<, up).
 %   MinDFA is the minimised subset construction of primitive_nfa/3.
 
 primitive_dfa(Variant, Prim, MinDFA) :-
-    primitive_nfa(Variant, Prim, NFA),
+    prim_target(Variant, Prim, Target),
+    target_dfa(Variant, Target, MinDFA).
+
+%!  target_dfa(+Variant, +Target, -MinDFA) is det.
+%
+%   MinDFA is the minimised subset construction of target_nfa/3.
+
+target_dfa(Variant, Target, MinDFA) :-
+    target_nfa(Variant, Target, NFA),
     determinise(NFA, DFA),
     minimise(DFA, MinDFA).
 
@@ -809,16 +846,16 @@ primitive_dfa(Variant, Prim, MinDFA) :-
 %          minimal automaton carry the same name.
 
 construct_table(Variant, Prim, Rows) :-
-    primitive_dfa(Variant, Prim, dfa(Inputs, _Start, States, Trans)),
-    maplist(state_name, States, NamePairs),
-    pairs_values(NamePairs, Names),
-    (   sort(Names, Distinct),
-        length(Distinct, N),
-        length(Names, N)
-    ->  true
-    ;   domain_error(unique_state_names, Names)
-    ),
-    list_to_assoc(NamePairs, NameOf),
+    prim_target(Variant, Prim, Target),
+    target_table(Variant, Target, Rows).
+
+%!  target_table(+Variant, +Target, -Rows) is det.
+%
+%   construct_table/3 for a primitive with Target (s, m, l or check),
+%   without checking Variant. fsa.pl makes fsa_transition/6 from it.
+
+target_table(Variant, Target, Rows) :-
+    named_dfa(Variant, Target, Inputs, _Start, Trans, NameOf),
     findall(row(N0, I, N1, O),
             ( member(N0, [msl, m, s, l]),
               member(Ix, Inputs),
@@ -828,6 +865,74 @@ construct_table(Variant, Prim, Rows) :-
               get_assoc(S1, NameOf, N1)
             ),
             Rows).
+
+%!  target_outputs(+Variant, +Target, -Outputs) is det.
+%
+%   Outputs is a list of `State-Output`, in the order msl, m, s, l: what
+%   a primitive with Target outputs when it enters (or stays in) State.
+%   It is the output of the transitions into State (they agree: the
+%   output depends on the state entered); a state that no transition
+%   enters (msl in `legacy_direct`, where msl is only the start) gives
+%   the start output, start_output/1. fsa.pl makes fsa_output/4 from it.
+%
+%   @error domain_error(output_of_state, State-Outputs) if the
+%          transitions into State disagree on the output.
+
+target_outputs(Variant, Target, Outputs) :-
+    named_dfa(Variant, Target, _Inputs, Start, Trans, NameOf),
+    get_assoc(Start, NameOf, StartName),
+    findall(N-O,
+            ( member(N, [msl, m, s, l]),
+              state_output(Trans, NameOf, StartName, N, O)
+            ),
+            Outputs).
+
+%!  state_output(+Trans, +NameOf, +StartName, +Name, -Output) is semidet.
+%
+%   Output of entering the state named Name (see target_outputs/3);
+%   fails if no state has that name.
+
+state_output(Trans, NameOf, StartName, Name, Output) :-
+    findall(O,
+            ( member(t(_, _, S1, O), Trans),
+              get_assoc(S1, NameOf, Name)
+            ),
+            Os0),
+    sort(Os0, Os),
+    (   Os = [Output]
+    ->  true
+    ;   Os = []
+    ->  Name == StartName,
+        start_output(Output)
+    ;   domain_error(output_of_state, Name-Os)
+    ).
+
+%!  start_output(?Output) is det.
+%
+%   Before its first reading a primitive knows nothing of the quantity
+%   and drives it nowhere: it holds.
+
+start_output(hold).
+
+%!  named_dfa(+Variant, +Target, -Inputs, -Start, -Trans, -NameOf) is det.
+%
+%   The minimal automaton of target_dfa/3 with NameOf, an assoc from
+%   its states to their names (state_name/2).
+%
+%   @error domain_error(unique_state_names, Names) if two states of the
+%          minimal automaton carry the same name.
+
+named_dfa(Variant, Target, Inputs, Start, Trans, NameOf) :-
+    target_dfa(Variant, Target, dfa(Inputs, Start, States, Trans)),
+    maplist(state_name, States, NamePairs),
+    pairs_values(NamePairs, Names),
+    (   sort(Names, Distinct),
+        length(Distinct, N),
+        length(Names, N)
+    ->  true
+    ;   domain_error(unique_state_names, Names)
+    ),
+    list_to_assoc(NamePairs, NameOf).
 
 %!  state_name(+Pair, -NamePair) is det.
 %
@@ -925,3 +1030,9 @@ nfa_move_parts(eps(S0, S), S0, eps, -, S).
 input_text(eps, 'ε') :-
     !.
 input_text(I, I).
+
+%   Loaded last, see the module header: fsa.pl loads this module and
+%   builds its tables from it; loading fsa here (nothing imported) makes
+%   the Prim-level predicates work when this file is loaded on its own.
+
+:- use_module(fsa, []).

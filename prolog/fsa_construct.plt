@@ -346,6 +346,9 @@ test(bad_transition, [error(domain_error(dfa_transition, go))]) :-
 
 :- begin_tests(primitives).
 
+%   fsa.pl's tables are made from construct_table/3's at load time: this
+%   checks that materialising them (order, naming) keeps every row.
+
 test(equals_fsa_tables, [forall((member(V, [new, legacy, legacy_direct]),
                                  prims(Ps), member(P, Ps)))]) :-
     construct_table(V, P, Rows0),
