@@ -216,7 +216,8 @@ class Robot:
     Args:
         library: The backend.
         frames: The coordinate transformation state (nominal T).
-        force_limit_n: Hard force limit, N.
+        force_limit_n: Hard force limit, N (required: its one default is
+            :attr:`crs_py.scenario.Scenario.force_limit_n`).
         stop_fraction: The guard stops before its predicted force passes this
             fraction of the limit (:attr:`GuardConfig.guard_fraction`).
         admittance_m_s_n: Force-mode gain, m/s per N of force error.
@@ -240,7 +241,7 @@ class Robot:
         library: RobotLibrary,
         frames: TaskFrames,
         *,
-        force_limit_n: float = 40.0,
+        force_limit_n: float,
         stop_fraction: float = 0.8,
         admittance_m_s_n: float = 5e-4,
         compliance_m_s_n: float = 1.0e-3,

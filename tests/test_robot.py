@@ -107,7 +107,7 @@ def test_force_mode_contract_beyond_the_range_and_hold_keeps_the_side() -> None:
     near_stop = AxisCommand("force", "up", 0.01, (20.0, 31.5))
     assert robot.axis_speed(near_stop, 31.0) == 0.0
     with pytest.raises(ParameterError, match="beyond_range_n"):
-        Robot(robot.library, robot.frames, beyond_range_n=-1.0)
+        Robot(robot.library, robot.frames, force_limit_n=40.0, beyond_range_n=-1.0)
 
 
 def test_uncommanded_directions_comply_to_zero_force_with_a_deadband() -> None:
