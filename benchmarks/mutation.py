@@ -104,7 +104,7 @@ MUTATIONS: tuple[Mutation, ...] = (
              ("tests/test_crs_run.py", "-k", "believed"),
              "success of an insert task no longer checks the ground truth"),
     Mutation("cli-fsa-ignored", "cli", "crs_py/cli/run_cmd.py",
-             "variant=args.fsa, config=config,", "variant=\"new\", config=config,",
+             "variant=args.variant, config=config,", "variant=\"new\", config=config,",
              ("tests/test_crs_run.py", "-k", "legacy"),
              "crs run --fsa is ignored (always the new automaton)"),
     Mutation("exp-legacy-seeds", "experiment", "crs_py/experiment.py",

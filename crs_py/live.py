@@ -394,6 +394,6 @@ def view_for(args: Any, scenario: Any, stdout: IO[str] | None = None,
     live = out.isatty() and err.isatty() and not getattr(args, "json", False)
     parts = [str(args.task), f"{args.controller} controller"]
     if args.controller == "crs":
-        parts.append(f"variant {args.fsa}")
+        parts.append(f"variant {args.variant}")
     parts.append(f"seed {scenario.seed}")
     return LiveView("  ".join(parts), None, err, live=live)

@@ -142,9 +142,20 @@ def test_variant_is_the_option_everywhere_and_fsa_its_alias() -> None:
                 ns = parser.parse_args([*cmd, option, "legacy"])
             except SystemExit:  # a command without a variant option
                 pytest.fail(f"{cmd} {option}")
-            assert ns.fsa == "legacy"
+            assert ns.variant == "legacy"
     for option in ("--variant", "--fsa"):
         assert parser.parse_args(["fsa", "stats", "approach_to", option, "legacy"]).variant == "legacy"
+    assert parser.parse_args(["check", "--variant", "legacy_s_jumps"]).variant == "legacy"
+
+
+def test_fsa_is_a_hidden_alias(capsys: pytest.CaptureFixture[str]) -> None:
+    """``--fsa`` still works (old scripts) but only ``--variant`` is shown in the help."""
+    parser = build_parser()
+    for cmd in (["run"], ["repl"], ["bench", "crs"], ["fsa", "stats"]):
+        with pytest.raises(SystemExit):
+            parser.parse_args([*cmd, "--help"])
+        out = capsys.readouterr().out
+        assert "--variant" in out and "--fsa" not in out, cmd
 
 
 def test_every_json_output_is_one_line() -> None:

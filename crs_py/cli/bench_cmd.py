@@ -2,7 +2,7 @@
 
 Variants are subcommands of ``bench`` (register more in :data:`VARIANTS`):
 
-- ``crs bench [crs] [--json] [--ticks N] [--rounds R] [--fsa new|legacy]
+- ``crs bench [crs] [--json] [--ticks N] [--rounds R] [--variant new|legacy]
   [--phase fit|contact] [--clock wall|cpu] [--set key=value ...]`` (the default): ticks per second and microseconds
   per tick in contact of the full CRS loop, of the scripted baseline on the
   same scenario and seed, and of bare physics; the CRS share of a tick and
@@ -24,7 +24,8 @@ from typing import Any, Callable
 
 from crs_py.cli.jsonout import emit
 from crs_py.scenario import Scenario
-from crs_py.variants import VARIANTS as AUTOMATA, canonical_variant
+from crs_py.cli._variant import add_variant_option
+from crs_py.variants import VARIANTS as AUTOMATA
 
 
 def _add_sim(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -47,8 +48,7 @@ def _crs_options(parser: argparse.ArgumentParser) -> None:
                         help="ticks in contact timed per controller (default 1500)")
     parser.add_argument("--rounds", type=int, default=3, metavar="R",
                         help="rounds alternating the controllers (default 3)")
-    parser.add_argument("--variant", "--fsa", dest="fsa", choices=AUTOMATA, type=canonical_variant, default="new",
-                        help="automaton variant of the CRS run (default new)")
+    add_variant_option(parser, "automaton variant of the CRS run (default new)", choices=AUTOMATA)
     parser.add_argument("--phase", choices=("fit", "contact"), default="fit",
                         help="ticks timed: fit = sliding while pressing (default), "
                              "contact = every tick in contact")
@@ -87,7 +87,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
         description=f"Speed measurements; the variant defaults to {DEFAULT_VARIANT}.")
     _crs_options(parser)
     parser.set_defaults(func=run_crs)
-    variants = parser.add_subparsers(dest="variant", required=False, metavar="VARIANT",
+    variants = parser.add_subparsers(dest="bench_kind", required=False, metavar="VARIANT",
                                      title="variants")
     for register in VARIANTS.values():
         register(variants)
@@ -105,7 +105,7 @@ def run_crs(args: argparse.Namespace) -> int:
 
     scenario = Scenario.from_overrides(args.overrides)
     result = bench_crs(scenario, ticks=args.ticks, rounds=args.rounds,
-                       variant=args.fsa, phase=args.phase, clock=args.clock)
+                       variant=args.variant, phase=args.phase, clock=args.clock)
     d = result.to_dict()
     report: dict[str, Any] = {"bench": "crs", "physics_hz": scenario.physics_hz,
                               "seed": scenario.seed, "machine": _machine(), **d}

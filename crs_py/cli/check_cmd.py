@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli._variant import add_variant_option
 from crs_py.cli.jsonout import emit
 from crs_py.errors import CrsError, InputError, SkillFileError
 from crs_py.session import VARIANTS, Session
@@ -41,8 +42,8 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     make_intermixed(parser)
     parser.add_argument("files", metavar="FILES", nargs="*", type=Path,
                         help="skill files to check (default: the built-in skill base)")
-    parser.add_argument("--variant", choices=(*VARIANTS, "all"), default="new",
-                        help="automaton variant to check with (default new; all: every one)")
+    add_variant_option(parser, "automaton variant to check with (default new; all: every one)",
+                       choices=(*VARIANTS, "all"), fsa_alias=False)
     parser.add_argument("--model", choices=MODELS, default="robot",
                         help="model of the physics (default robot: the Robot's contract)")
     parser.add_argument("--json", action="store_true",

@@ -23,10 +23,10 @@ from typing import Any
 
 from crs_py import fsa_render
 from crs_py.cli._intermixed import IntermixedParser
+from crs_py.cli._variant import add_variant_option
 from crs_py.cli.jsonout import emit
 from crs_py.errors import CrsError, ParameterError
 from crs_py.session import Session
-from crs_py.variants import VARIANTS, canonical_variant
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -64,10 +64,7 @@ def _common(parser: argparse.ArgumentParser) -> None:
     """The NAME, --variant, --full, FILES and --trust arguments of both actions."""
     parser.add_argument("name", metavar="NAME",
                         help="e.g. approach_to, approach_to(d1), 'fit(d1,d2)', peg_in_hole")
-    parser.add_argument("--variant", "--fsa", dest="variant", choices=VARIANTS, type=canonical_variant,
-                        default="new",
-                        help="the paper's automaton (new) or the earlier one (legacy); "
-                             "--fsa is an alias")
+    add_variant_option(parser, "the paper's automaton (new) or the earlier one (legacy)")
     parser.add_argument("--full", action="store_true",
                         help="of a skill or task: the first stage's whole automaton "
                              "instead of the stage graph")

@@ -3,7 +3,7 @@
 Usage::
 
     crs repl [FILES...] [--scenario FILE] [--set KEY=VALUE ...] [--seed N]
-        [--fsa new|legacy] [--gui] [--no-banner]
+        [--variant new|legacy] [--gui] [--no-banner]
 
 The skill language is loaded, then the REPL's predicates (``prolog/repl.pl``),
 then each FILE (a file with an error or warning exits 2 before the prompt).
@@ -17,8 +17,8 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from crs_py.cli._variant import add_variant_option
 from crs_py.errors import InputError
-from crs_py.variants import VARIANTS, canonical_variant
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -36,8 +36,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         metavar="KEY=VALUE",
                         help="set a scenario parameter (tuples as a,b,c); repeatable")
     parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
-    parser.add_argument("--variant", "--fsa", dest="fsa", choices=VARIANTS, type=canonical_variant, default="new",
-                        help="automaton variant of run/2 (default new)")
+    add_variant_option(parser, "automaton variant of run/2 (default new)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")
     parser.add_argument("--trust", action="store_true",
                         help="consult FILES as SWI-Prolog does, running their directives "
@@ -59,7 +58,7 @@ def run(args: argparse.Namespace) -> int:
         if not display_available():
             raise InputError("--gui needs a display, and DISPLAY is not set")
     scenario = build_scenario(args)
-    with Session(scenario=scenario, variant=args.fsa) as session:
+    with Session(scenario=scenario, variant=args.variant) as session:
         with Repl(session, gui=args.gui) as repl:
             for path in args.files:
                 session.consult(path, trusted=args.trust)

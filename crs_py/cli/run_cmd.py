@@ -2,7 +2,7 @@
 
 Usage::
 
-    crs run TASK [FILES...] [--controller crs|scripted] [--fsa new|legacy]
+    crs run TASK [FILES...] [--controller crs|scripted] [--variant new|legacy]
         [--set key=value ...] [--scenario FILE] [--seed N] [--time-limit S]
         [--json] [--out DIR [--force]] [--gui]
 
@@ -33,11 +33,11 @@ from pathlib import Path
 from typing import Any, Protocol
 
 from crs_py.cli._intermixed import make_intermixed
+from crs_py.cli._variant import add_variant_option
 from crs_py.cli.jsonout import emit
 from crs_py.errors import InputError
 from crs_py.scenario import Scenario
 from crs_py.trace import Observer, RunResult, TickRecord
-from crs_py.variants import VARIANTS, canonical_variant
 
 
 class Controller(Protocol):
@@ -78,7 +78,7 @@ def _crs(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
             print("reduction tree:")
             print(format_tree(tree, base=os.getcwd()))
             sys.stdout.flush()
-        return run_task(session, args.task, scenario, variant=args.fsa, config=config,
+        return run_task(session, args.task, scenario, variant=args.variant, config=config,
                         trace=trace, observer=observer, gui=args.gui)
 
 
@@ -112,10 +112,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         help="skill files to consult first (crs controller)")
     parser.add_argument("--controller", choices=sorted(CONTROLLERS), default=DEFAULT_CONTROLLER,
                         help=f"controller that drives the arm (default {DEFAULT_CONTROLLER})")
-    parser.add_argument("--variant", "--fsa", dest="fsa", choices=VARIANTS, type=canonical_variant,
-                        default="new",
-                        help="automaton variant of the crs controller (default new; "
-                             "--fsa is an alias)")
+    add_variant_option(parser, "automaton variant of the crs controller (default new)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
                         help="set a scenario parameter (tuples as a,b,c); repeatable; "
@@ -188,7 +185,7 @@ def run(args: argparse.Namespace) -> int:
             args.live_view.close()
 
     report = run_report(args.task, args.controller,
-                        args.fsa if args.controller == "crs" else None, result, scenario)
+                        args.variant if args.controller == "crs" else None, result, scenario)
     if out_dir is not None and observer is not None:
         write_artefacts(out_dir, scenario, result, report, observer)
     if args.json:
