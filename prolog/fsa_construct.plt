@@ -75,7 +75,16 @@ mult3(N, O) :-
 words(Alphabet, MaxLen, Word) :-
     between(0, MaxLen, N),
     length(Word, N),
-    maplist([X]>>member(X, Alphabet), Word).
+    maplist(letter_of(Alphabet), Word).
+
+%!  letter_of(+Alphabet, ?X) is nondet.
+%
+%   X is a letter of Alphabet. (Not a yall lambda: compiled, as when
+%   this file is loaded after library(yall), `[X]>>member(X, Alphabet)`
+%   would copy Alphabet and enumerate endless lists.)
+
+letter_of(Alphabet, X) :-
+    member(X, Alphabet).
 
 %!  accepts(+DFA, +Word) is semidet.
 

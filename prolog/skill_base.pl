@@ -16,8 +16,8 @@ reconstruction otherwise (docs/skill-language.md):
 
 This file holds no predicates: every term is stored by term expansion.
 */
-
 :- use_module(skill_lang).
+:- skill_file.                  % a module file whose terms are skill terms
 
 % Control skills (paper section 3.2).
 

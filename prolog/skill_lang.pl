@@ -17,7 +17,9 @@
             check_mode/1,
             check_state_set/1,
             direction/1,
-            flatten_op/3
+            flatten_op/3,
+            skill_file/0,
+            is_skill_file/1
           ]).
 
 /** <module> The skill language: CRS reduction rules and their store
@@ -46,6 +48,14 @@ and line of each term; nothing is added to the loading module):
     skill process in simulated (or real) seconds; the scheduler ends the
     task as a failure, the robot holding, when a process runs longer.
 
+Only skill files are expanded. A skill file is a plain Prolog file (no
+`:- module` header: how `crs run`, `crs repl`, safe_consult/1 and a plain
+consult/1 load the user's skill files), or a module file that declares
+itself one with the directive `:- skill_file.` (as skill_base.pl does).
+In any other module file the terms above are ordinary clauses, so a
+module of the user's may define (and export) its own time_limit/2 or
+skill_target/4.
+
 A rule whose head name/arity is already defined by another file raises
 `permission_error(modify, skill, Name/Arity)`; so does a rule for a
 primitive. Errors are raised during loading and reported by the loader
@@ -64,6 +74,12 @@ with file and line.
     target_decl/6,
     limit_decl/4,
     adjust_decl/3.
+%!  marked_skill_file(?File) is nondet.
+%
+%   File declared itself a skill file with skill_file/0.
+
+:- dynamic marked_skill_file/1.
+
 :- dynamic
     rule_decl/4,
     cs_decl/7,
@@ -868,16 +884,50 @@ cs_entry(CS, Dir-cs(CS, Prims, Mode, I, S, F)) :-
                  *   every later loaded term)   *
                  *******************************/
 
+%!  skill_file is det.
+%
+%   Directive `:- skill_file.`: the file being loaded is a skill file
+%   even though it is a module file (see the module header), so its
+%   skill-language terms are stored.
+%
+%   @error permission_error(declare, skill_file, directive) unless called
+%          while a file is being loaded
+
+skill_file :-
+    (   prolog_load_context(source, File)
+    ->  (   marked_skill_file(File)
+        ->  true
+        ;   assertz(marked_skill_file(File))
+        )
+    ;   permission_error(declare, skill_file, directive)
+    ).
+
+%!  is_skill_file(+Module) is semidet.
+%
+%   True while loading a skill file into Module: a file marked with
+%   skill_file/0, or a plain (non-module) file. A module file is one
+%   whose source file is the file Module was defined in.
+
+is_skill_file(Module) :-
+    prolog_load_context(source, Source),
+    (   marked_skill_file(Source)
+    ->  true
+    ;   \+ module_property(Module, file(Source))
+    ).
+
 %!  system:term_expansion(+Term, -Clause) is semidet.
 %
 %   Store skill-file terms (see the module header) with their file and
-%   line. Defined last so that this file itself is read unexpanded.
+%   line, in skill files only (is_skill_file/1). Defined last so that
+%   this file itself is read unexpanded.
 
 :- multifile system:term_expansion/2.
 
 system:term_expansion(Term, Clause) :-
     nonvar(Term),
     skill_term(Term),
+    prolog_load_context(module, Module),
+    is_skill_file(Module),
     source_location(File, Line),
     catch(expand_skill_term(Term, File, Line, Clause), Error,
           rethrow_with_context(Error)).

@@ -133,4 +133,38 @@ test(reload_same_file_is_not_a_clash, [cleanup(unload_file(File))]) :-
     aggregate_all(count, skill_rule(wobble(_), _, _, _), N),
     assertion(N == 1).
 
+test(user_module_keeps_its_time_limit,
+     [cleanup(unload_file(File))]) :-
+    % A module file that is not a skill file: its time_limit/2 and
+    % skill_target/4 are its own predicates, not skill terms.
+    write_temp(":- module(sl_own_limits, [time_limit/2, skill_target/4]).\n\c
+                time_limit(job_a, 3).\n\c
+                time_limit(job_b, 4.5).\n\c
+                skill_target(job_a, x, here, light).\n", File),
+    use_module(File, []),
+    findall(J-T, sl_own_limits:time_limit(J, T), Limits),
+    assertion(Limits == [job_a-3, job_b-4.5]),
+    assertion(sl_own_limits:skill_target(job_a, x, here, light)),
+    assertion(\+ time_limit_def(job_a, _)),
+    assertion(\+ skill_target_def(job_a, _, _, _)).
+
+test(marked_module_file_is_a_skill_file,
+     [cleanup(unload_file(File))]) :-
+    module_property(skill_lang, file(Lang)),
+    format(string(Text),
+           ":- module(sl_marked, []).\n\c
+            :- use_module(~q).\n\c
+            :- skill_file.\n\c
+            marked_probe(D) :=> approach_to(D).\n\c
+            time_limit(marked_probe(_), 2.0).\n", [Lang]),
+    write_temp(Text, File),
+    use_module(File, []),
+    assertion(skill_rule(marked_probe(_), _, File, 4)),
+    assertion(time_limit_def(marked_probe(d1), 2.0)),
+    assertion(\+ current_predicate(sl_marked:time_limit/2)).
+
+test(skill_file_outside_loading,
+     [error(permission_error(declare, skill_file, directive))]) :-
+    skill_file.
+
 :- end_tests(skill_lang).
