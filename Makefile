@@ -7,7 +7,7 @@ PY ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 
-.PHONY: setup system venv demo test bench lint mutate clean
+.PHONY: setup system venv demo test bench lint mutate prolog-params clean
 
 setup: system venv
 
@@ -36,6 +36,11 @@ bench: setup
 # Not part of test: one pytest run per mutant, several minutes (docs/testing.md).
 mutate: setup
 	$(BIN)/python benchmarks/mutation.py
+
+# The knowledge base's copy of the scenario defaults, made from crs_py/scenario.py
+# (tests/test_scenario.py fails when it is stale).
+prolog-params: setup
+	$(BIN)/python -c 'from crs_py.scenario import prolog_table; open("prolog/scenario_params.pl", "w").write(prolog_table())'
 
 lint: setup
 	$(BIN)/python -m mypy crs_py sim/crs_sim

@@ -12,20 +12,15 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from crs_py.scenario import PARAMETERS
+
 if TYPE_CHECKING:
     from crs_py.scenario import Scenario
     from crs_py.session import Session
 
-#: Scenario parameters that are also knowledge-base parameters.
-KB_SCENARIO_KEYS: tuple[str, ...] = (
-    "clearance_mm",
-    "peg_diameter_mm",
-    "chamfer_mm",
-    "hole_depth_mm",
-    "pos_error_mm",
-    "friction",
-    "approach_side",
-)
+#: Scenario parameters that are also knowledge-base parameters (``kb`` in the
+#: one parameter table, :data:`crs_py.scenario.PARAMETERS`).
+KB_SCENARIO_KEYS: tuple[str, ...] = tuple(key for key, spec in PARAMETERS.items() if spec.kb)
 
 
 def apply_scenario(session: "Session", scenario: "Scenario") -> None:

@@ -1,6 +1,10 @@
 """Scenario parameters of one peg-in-hole run, with their defaults in one place.
 
-Every parameter has a default here and nowhere else. Units are in the names
+Every parameter has a default here and nowhere else: :data:`PARAMETERS` is
+the one table (kind, unit, valid range, check, meaning, default); the
+:class:`Scenario` fields, the knowledge base's defaults (the generated
+``prolog/scenario_params.pl``, :func:`prolog_table`) and the CLI's ``--set``
+help are made from it. Units are in the names
 where they are not SI (``_mm``, ``_deg``); forces are in newtons, rates in hertz.
 Frames: ``pos_error_mm`` is given along the task frame T (x = d1, the direction
 from the hole toward the approach landmark; z = d2, the hole axis, out of the
@@ -48,6 +52,12 @@ class ParamSpec:
         valid: Human-readable valid range, as the error messages and docs say it.
         check: Predicate on one (float) component; False means out of range.
         help: One-line meaning.
+        default: The default value: the only place it is written (the
+            :class:`Scenario` fields and the knowledge base's defaults,
+            ``prolog/scenario_params.pl``, are made from it).
+        kb: The knowledge base takes this parameter too (a part dimension,
+            the friction, the approach side): the runtime hands the
+            scenario's value to Prolog (:func:`crs_py.kb.apply_scenario`).
     """
 
     kind: str
@@ -55,6 +65,8 @@ class ParamSpec:
     valid: str
     check: Callable[[float], bool]
     help: str
+    default: Any = None
+    kb: bool = False
 
 
 #: The values of ``approach_side``: a side of the hole along T's x or y axis.
@@ -81,54 +93,128 @@ def _any_finite(v: float) -> bool:
 PARAMETERS: dict[str, ParamSpec] = {
     "clearance_mm": ParamSpec(
         "float", "mm", "> 0 and < peg_diameter_mm", _positive,
-        "diametral clearance between shaft and hole"),
+        "diametral clearance between shaft and hole",
+        default=0.2, kb=True),
     "peg_diameter_mm": ParamSpec(
         "float", "mm", "> 0", _positive,
-        "shaft diameter (side length for a square shaft)"),
+        "shaft diameter (side length for a square shaft)",
+        default=10.0, kb=True),
     "chamfer_mm": ParamSpec(
         "float", "mm", ">= 0 and < peg_diameter_mm / 2", _non_negative,
-        "chamfer width at the hole's mouth"),
+        "chamfer width at the hole's mouth",
+        default=1.0, kb=True),
     "hole_depth_mm": ParamSpec(
         "float", "mm", "> 0", _positive,
-        "depth of the hole"),
+        "depth of the hole",
+        default=15.0, kb=True),
     "pos_error_mm": ParamSpec(
         "vec3", "mm", "each >= 0", _non_negative,
-        "half-widths (x, y, z in T) of the uniform error of part a's pose"),
+        "half-widths (x, y, z in T) of the uniform error of part a's pose",
+        default=(2.0, 0.5, 0.0), kb=True),
     "noise_n": ParamSpec(
         "float", "N", ">= 0", _non_negative,
-        "standard deviation of the Gaussian force noise"),
+        "standard deviation of the Gaussian force noise",
+        default=0.2),
     "spike_rate": ParamSpec(
         "float", "1 (per tick)", "in [0, 1]", _unit_interval,
-        "probability per control tick of a force spike"),
+        "probability per control tick of a force spike",
+        default=0.0),
     "dropout_rate": ParamSpec(
         "float", "1 (per tick)", "in [0, 1]", _unit_interval,
-        "probability per control tick that the F/T sensor gives no reading"),
+        "probability per control tick that the F/T sensor gives no reading",
+        default=0.0),
     "pose_noise_mm": ParamSpec(
         "float", "mm", ">= 0", _non_negative,
-        "standard deviation of the tool-pose reading noise"),
+        "standard deviation of the tool-pose reading noise",
+        default=0.01),
     "fixture_rpy_deg": ParamSpec(
         "vec3", "deg", "each finite", _any_finite,
-        "fixture orientation in W (roll, pitch, yaw)"),
+        "fixture orientation in W (roll, pitch, yaw)",
+        default=(0.0, 0.0, 0.0)),
     "approach_side": ParamSpec(
         "side", "1", "one of +x, -x, +y, -y", _any_finite,
-        "side of the hole (in T) the shaft approaches from"),
+        "side of the hole (in T) the shaft approaches from",
+        default="+x", kb=True),
     "friction": ParamSpec(
         "float", "1", ">= 0", _non_negative,
-        "lateral friction coefficient of the contacts"),
+        "lateral friction coefficient of the contacts",
+        default=0.3, kb=True),
     "force_limit_n": ParamSpec(
         "float", "N", "> 0", _positive,
-        "hard limit on the true contact force; the force guard stops before it"),
+        "hard limit on the true contact force; the force guard stops before it",
+        default=40.0),
     "control_hz": ParamSpec(
         "float", "Hz", "> 0", _positive,
-        "control rate"),
+        "control rate",
+        default=250.0),
     "physics_hz": ParamSpec(
         "float", "Hz", "> 0, an integer multiple of control_hz", _positive,
-        "physics step rate"),
+        "physics step rate",
+        default=1000.0),
     "seed": ParamSpec(
         "int", "1", "integer in [0, 2**32 - 1]",
         lambda v: 0 <= v <= 2**32 - 1,
-        "seed of every random draw of the run"),
+        "seed of every random draw of the run",
+        default=0),
 }
+
+
+#: The knowledge base's type (``param_ok/3`` in ``prolog/knowledge_base.pl``) of
+#: each ``(kind, check)`` a knowledge-base parameter may have.
+_KB_TYPES: dict[tuple[str, Callable[[float], bool]], str] = {
+    ("float", _positive): "positive",
+    ("float", _non_negative): "nonneg",
+    ("vec3", _non_negative): "triple",
+    ("side", _any_finite): "side",
+}
+
+#: The Prolog file made from :data:`PARAMETERS` (``make prolog-params``).
+PROLOG_TABLE = "scenario_params.pl"
+
+
+def _prolog_value(value: Any) -> str:
+    """A default as Prolog text (tuples become lists, strings quoted atoms)."""
+    if isinstance(value, tuple):
+        return "[" + ", ".join(_prolog_value(v) for v in value) + "]"
+    if isinstance(value, str):
+        return "'" + value.replace("\\", "\\\\").replace("'", "\\'") + "'"
+    return repr(float(value))
+
+
+def prolog_table() -> str:
+    """The text of ``prolog/scenario_params.pl``: the knowledge base's defaults of
+    the parameters it shares with the scenario, made from :data:`PARAMETERS`.
+
+    The file is generated (``make prolog-params``) and committed, so a plain
+    ``swipl`` session (no Python runtime) finds the same defaults; the test
+    suite fails when it differs from this text.
+
+    Raises:
+        ValueError: A knowledge-base parameter whose kind and check have no
+            knowledge-base type.
+    """
+    lines = [
+        "% Generated from crs_py/scenario.py (PARAMETERS) by `make prolog-params`.",
+        "% Do not edit: change the table there and regenerate.",
+        "",
+        ":- module(scenario_params,",
+        "          [ scenario_param/3",
+        "          ]).",
+        "",
+        "%!  scenario_param(?Key, ?Default, ?Type) is nondet.",
+        "%",
+        "%   The scenario's default of each parameter the knowledge base shares",
+        "%   with it, and its knowledge-base type (see knowledge_base:param_ok/3).",
+        "",
+    ]
+    for key, spec in PARAMETERS.items():
+        if not spec.kb:
+            continue
+        kb_type = _KB_TYPES.get((spec.kind, spec.check))
+        if kb_type is None:
+            raise ValueError(f"parameter {key}: no knowledge-base type for kind {spec.kind!r}")
+        lines.append(f"scenario_param({key}, {_prolog_value(spec.default)}, {kb_type}).")
+    return "\n".join(lines) + "\n"
 
 
 def _suggest(key: str) -> str:
@@ -250,22 +336,22 @@ class Scenario:
         seed: Seed of every random draw of the run.
     """
 
-    clearance_mm: float = 0.2
-    peg_diameter_mm: float = 10.0
-    chamfer_mm: float = 1.0
-    hole_depth_mm: float = 15.0
-    pos_error_mm: tuple[float, float, float] = (2.0, 0.5, 0.0)
-    noise_n: float = 0.2
-    spike_rate: float = 0.0
-    dropout_rate: float = 0.0
-    pose_noise_mm: float = 0.01
-    fixture_rpy_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
-    approach_side: str = "+x"
-    friction: float = 0.3
-    force_limit_n: float = 40.0
-    control_hz: float = 250.0
-    physics_hz: float = 1000.0
-    seed: int = 0
+    clearance_mm: float = PARAMETERS["clearance_mm"].default
+    peg_diameter_mm: float = PARAMETERS["peg_diameter_mm"].default
+    chamfer_mm: float = PARAMETERS["chamfer_mm"].default
+    hole_depth_mm: float = PARAMETERS["hole_depth_mm"].default
+    pos_error_mm: tuple[float, float, float] = PARAMETERS["pos_error_mm"].default
+    noise_n: float = PARAMETERS["noise_n"].default
+    spike_rate: float = PARAMETERS["spike_rate"].default
+    dropout_rate: float = PARAMETERS["dropout_rate"].default
+    pose_noise_mm: float = PARAMETERS["pose_noise_mm"].default
+    fixture_rpy_deg: tuple[float, float, float] = PARAMETERS["fixture_rpy_deg"].default
+    approach_side: str = PARAMETERS["approach_side"].default
+    friction: float = PARAMETERS["friction"].default
+    force_limit_n: float = PARAMETERS["force_limit_n"].default
+    control_hz: float = PARAMETERS["control_hz"].default
+    physics_hz: float = PARAMETERS["physics_hz"].default
+    seed: int = PARAMETERS["seed"].default
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):

@@ -46,6 +46,7 @@ dimension and range computed from it; kb_reset/0 restores the defaults.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(skill_lang).
+:- use_module(scenario_params, [scenario_param/3]).
 
 %!  param_override(?Key, ?Value) is nondet.
 %
@@ -57,13 +58,22 @@ dimension and range computed from it; kb_reset/0 restores the defaults.
 %!  param_default(?Key, ?Value, ?Type) is nondet.
 %
 %   Default of each parameter and its type (`positive`, `nonneg`,
-%   `triple` of non-negative numbers, `interval` [Lo,Hi] with Lo =< Hi).
+%   `triple` of non-negative numbers, `interval` [Lo,Hi] with Lo =< Hi,
+%   `side`). The parameters the scenario shares (part dimensions,
+%   placement error, friction, approach side) take default and type from
+%   scenario_params.pl, generated from the one parameter table of
+%   crs_py/scenario.py; the others are the knowledge base's own.
 
-param_default(clearance_mm,        0.2,                positive).
-param_default(peg_diameter_mm,     10.0,               positive).
-param_default(chamfer_mm,          1.0,                nonneg).
-param_default(hole_depth_mm,       15.0,               positive).
-param_default(pos_error_mm,        [2.0, 0.5, 0.0],    triple).
+param_default(clearance_mm, V, T) :-
+    scenario_param(clearance_mm, V, T).
+param_default(peg_diameter_mm, V, T) :-
+    scenario_param(peg_diameter_mm, V, T).
+param_default(chamfer_mm, V, T) :-
+    scenario_param(chamfer_mm, V, T).
+param_default(hole_depth_mm, V, T) :-
+    scenario_param(hole_depth_mm, V, T).
+param_default(pos_error_mm, V, T) :-
+    scenario_param(pos_error_mm, V, T).
 param_default(peg_length_mm,       40.0,               positive).
 param_default(block_size_mm,       [70.0, 70.0, 25.0], triple).
 param_default(approach_height_mm,  10.0,               positive).
@@ -74,9 +84,11 @@ param_default(contact_force_n,     [1.0, 5.0],         interval).
 param_default(pressing_force_n,    [2.0, 6.0],         interval).
 param_default(butting_force_n,     [1.0, 4.0],         interval).
 param_default(seating_force_n,     [4.0, 10.0],        interval).
-param_default(friction,            0.3,                nonneg).
+param_default(friction, V, T) :-
+    scenario_param(friction, V, T).
 param_default(butting_margin_n,    1.0,                nonneg).
-param_default(approach_side,       '+x',               side).
+param_default(approach_side, V, T) :-
+    scenario_param(approach_side, V, T).
 
 %!  kb_param_names(-Keys) is det.
 %

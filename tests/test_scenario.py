@@ -195,3 +195,16 @@ def test_docs_example_file_is_valid(tmp_path: Path) -> None:
     path.write_text(example, encoding="utf-8")
     s = Scenario.from_file(path)
     assert s != Scenario()
+
+
+def test_prolog_defaults_are_generated_from_the_one_table() -> None:
+    """prolog/scenario_params.pl is prolog_table()'s text (regenerate: make prolog-params),
+    and every default is written once, in PARAMETERS: the Scenario's fields take theirs."""
+    from crs_py.scenario import PARAMETERS, PROLOG_TABLE, Scenario, prolog_table
+    from tests.helpers import REPO
+
+    assert (REPO / "prolog" / PROLOG_TABLE).read_text(encoding="utf-8") == prolog_table(), \
+        "prolog/scenario_params.pl is stale: run make prolog-params"
+    defaults = Scenario()
+    for key, spec in PARAMETERS.items():
+        assert getattr(defaults, key) == spec.default, key
