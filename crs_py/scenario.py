@@ -217,6 +217,11 @@ def prolog_table() -> str:
     return "\n".join(lines) + "\n"
 
 
+def set_help(prefix: str = "set a scenario parameter (tuples as a,b,c); repeatable") -> str:
+    """The ``--set KEY=VALUE`` help of every command, its keys from :data:`PARAMETERS`."""
+    return f"{prefix}; KEY one of {', '.join(PARAMETERS)} (see docs/scenarios.md)"
+
+
 def _suggest(key: str) -> str:
     """The 'did you mean' tail of an unknown-key message ('' when nothing is close)."""
     close = difflib.get_close_matches(key, list(PARAMETERS), n=1, cutoff=0.5)

@@ -208,3 +208,23 @@ def test_prolog_defaults_are_generated_from_the_one_table() -> None:
     defaults = Scenario()
     for key, spec in PARAMETERS.items():
         assert getattr(defaults, key) == spec.default, key
+
+
+def test_docs_table_is_the_code_table() -> None:
+    """Each row of docs/scenarios.md's table gives the default and valid range of
+    PARAMETERS, and every command's ``--set`` help names every key."""
+    from crs_py.scenario import set_help
+
+    text = (REPO / "docs" / "scenarios.md").read_text(encoding="utf-8")
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[0].startswith("`") and cells[0].strip("`") in PARAMETERS:
+            rows[cells[0].strip("`")] = cells
+    assert set(rows) == set(PARAMETERS)
+    for key, spec in PARAMETERS.items():
+        default = spec.default
+        shown = ", ".join(repr(v) for v in default) if isinstance(default, tuple) else str(default)
+        assert rows[key][1] == shown, key
+        assert rows[key][3].replace("`", "") == spec.valid, key
+        assert key in set_help()

@@ -23,7 +23,7 @@ import platform
 from typing import Any, Callable
 
 from crs_py.cli.jsonout import emit
-from crs_py.scenario import Scenario
+from crs_py.scenario import Scenario, set_help
 from crs_py.cli._variant import add_variant_option
 from crs_py.variants import VARIANTS as AUTOMATA
 
@@ -37,7 +37,7 @@ def _add_sim(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--ticks", type=int, default=2000, metavar="N",
                         help="control ticks timed per situation (default 2000)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
-                        metavar="KEY=VALUE", help="scenario parameter (see docs/scenarios.md)")
+                        metavar="KEY=VALUE", help=set_help("scenario parameter"))
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(func=run_sim)
 
@@ -56,7 +56,7 @@ def _crs_options(parser: argparse.ArgumentParser) -> None:
                         help="time with the wall clock (default) or the thread's CPU time "
                              "(for a machine shared with other work)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
-                        metavar="KEY=VALUE", help="scenario parameter (see docs/scenarios.md)")
+                        metavar="KEY=VALUE", help=set_help("scenario parameter"))
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -20,6 +20,7 @@ from typing import Any
 from crs_py.cli._intermixed import make_intermixed
 from crs_py.cli.jsonout import emit
 from crs_py.errors import InputError
+from crs_py.scenario import set_help
 
 #: The default arms: the new automaton, the paper-literal legacy one, the scripted baseline.
 DEFAULT_ARMS = "crs:new,crs:legacy,scripted"
@@ -42,7 +43,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     parser.add_argument("--seed0", type=int, default=0, help="first seed (default 0)")
     parser.add_argument("--task", default="peg_in_hole", help="task of the crs arms")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
-                        metavar="KEY=VALUE", help="scenario parameter for every trial; repeatable")
+                        metavar="KEY=VALUE", help=set_help("scenario parameter for every trial; repeatable"))
     parser.add_argument("--sweep", dest="sweeps", action="append", default=[],
                         metavar="KEY=V1,V2,...",
                         help="sweep a scenario parameter (';' between 3-vectors); repeatable: grid")

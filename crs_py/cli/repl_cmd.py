@@ -19,6 +19,7 @@ from typing import Any
 
 from crs_py.cli._variant import add_variant_option
 from crs_py.errors import InputError
+from crs_py.scenario import set_help
 
 
 def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
@@ -34,7 +35,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
                         help="scenario file (TOML, or JSON by extension .json)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
-                        help="set a scenario parameter (tuples as a,b,c); repeatable")
+                        help=set_help())
     parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
     add_variant_option(parser, "automaton variant of run/2 (default new)")
     parser.add_argument("--gui", action="store_true", help="show the PyBullet GUI")

@@ -36,7 +36,7 @@ from crs_py.cli._intermixed import make_intermixed
 from crs_py.cli._variant import add_variant_option
 from crs_py.cli.jsonout import emit
 from crs_py.errors import InputError
-from crs_py.scenario import Scenario
+from crs_py.scenario import Scenario, set_help
 from crs_py.trace import Observer, RunResult, TickRecord
 
 
@@ -115,8 +115,7 @@ def add_parser(sub: "argparse._SubParsersAction[Any]") -> None:
     add_variant_option(parser, "automaton variant of the crs controller (default new)")
     parser.add_argument("--set", dest="overrides", action="append", default=[],
                         metavar="KEY=VALUE",
-                        help="set a scenario parameter (tuples as a,b,c); repeatable; "
-                             "see docs/scenarios.md")
+                        help=set_help())
     parser.add_argument("--scenario", metavar="FILE",
                         help="scenario file (TOML, or JSON by extension .json)")
     parser.add_argument("--seed", metavar="N", help="seed of every random draw (overrides)")
