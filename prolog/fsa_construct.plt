@@ -75,7 +75,16 @@ mult3(N, O) :-
 words(Alphabet, MaxLen, Word) :-
     between(0, MaxLen, N),
     length(Word, N),
-    maplist([X]>>member(X, Alphabet), Word).
+    maplist(letter_of(Alphabet), Word).
+
+%!  letter_of(+Alphabet, ?X) is nondet.
+%
+%   X is a letter of Alphabet. (Not a yall lambda: compiled, as when
+%   this file is loaded after library(yall), `[X]>>member(X, Alphabet)`
+%   would copy Alphabet and enumerate endless lists.)
+
+letter_of(Alphabet, X) :-
+    member(X, Alphabet).
 
 %!  accepts(+DFA, +Word) is semidet.
 
@@ -345,6 +354,9 @@ test(bad_transition, [error(domain_error(dfa_transition, go))]) :-
                  *******************************/
 
 :- begin_tests(primitives).
+
+%   fsa.pl's tables are made from construct_table/3's at load time: this
+%   checks that materialising them (order, naming) keeps every row.
 
 test(equals_fsa_tables, [forall((member(V, [new, legacy, legacy_direct]),
                                  prims(Ps), member(P, Ps)))]) :-

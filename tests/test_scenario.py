@@ -195,3 +195,36 @@ def test_docs_example_file_is_valid(tmp_path: Path) -> None:
     path.write_text(example, encoding="utf-8")
     s = Scenario.from_file(path)
     assert s != Scenario()
+
+
+def test_prolog_defaults_are_generated_from_the_one_table() -> None:
+    """prolog/scenario_params.pl is prolog_table()'s text (regenerate: make prolog-params),
+    and every default is written once, in PARAMETERS: the Scenario's fields take theirs."""
+    from crs_py.scenario import PARAMETERS, PROLOG_TABLE, Scenario, prolog_table
+    from tests.helpers import REPO
+
+    assert (REPO / "prolog" / PROLOG_TABLE).read_text(encoding="utf-8") == prolog_table(), \
+        "prolog/scenario_params.pl is stale: run make prolog-params"
+    defaults = Scenario()
+    for key, spec in PARAMETERS.items():
+        assert getattr(defaults, key) == spec.default, key
+
+
+def test_docs_table_is_the_code_table() -> None:
+    """Each row of docs/scenarios.md's table gives the default and valid range of
+    PARAMETERS, and every command's ``--set`` help names every key."""
+    from crs_py.scenario import set_help
+
+    text = (REPO / "docs" / "scenarios.md").read_text(encoding="utf-8")
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[0].startswith("`") and cells[0].strip("`") in PARAMETERS:
+            rows[cells[0].strip("`")] = cells
+    assert set(rows) == set(PARAMETERS)
+    for key, spec in PARAMETERS.items():
+        default = spec.default
+        shown = ", ".join(repr(v) for v in default) if isinstance(default, tuple) else str(default)
+        assert rows[key][1] == shown, key
+        assert rows[key][3].replace("`", "") == spec.valid, key
+        assert key in set_help()
