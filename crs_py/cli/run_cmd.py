@@ -84,7 +84,7 @@ def _crs(args: argparse.Namespace, scenario: Scenario, *, trace: bool,
             print(format_tree(tree, base=os.getcwd()))
             sys.stdout.flush()
         return run_task(session, args.task, scenario, variant=args.variant, config=config,
-                        trace=trace, observer=observer, gui=args.gui)
+                        trace=trace, observer=observer, gui=args.gui, checked=True)
 
 
 #: Tasks the scripted baseline controller can do.
