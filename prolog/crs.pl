@@ -19,6 +19,7 @@
             crs_time_limit/2,
             crs_process_limit/3,
             crs_task_force_ranges/2,
+            crs_outcome_fields/2,
             reduce/2,
             dry_run/4,
             exec_start/3,
@@ -68,6 +69,7 @@ view.
 :- use_module(crs_fsa_view).
 :- use_module(crs_skill_view).
 :- use_module(crs_dry_run).
+:- use_module(crs_outcome).
 
                  /*******************************
                  *       TIME LIMITS, RANGES    *
@@ -143,7 +145,7 @@ force_range_row([S, D, Lo, Hi], [SA, D, Lo, Hi]) :-
 status_parts(running, running, null).
 status_parts(done(success), success, null).
 status_parts(done(fail(R)), fail, RT) :-
-    term_text(R, RT).
+    outcome_text(R, [quoted(true), module(crs_text)], RT).
 
                  /*******************************
                  *      REAL-TIME EXECUTION     *
@@ -739,9 +741,7 @@ event_fields(ev(T, E), [Kind, Subject, Final, Text|Tail], Tail) :-
         Subject = ''
     ),
     (   event_final(E, F)
-    ->  with_output_to(atom(Final),
-                       write_term(F, [quoted(true), numbervars(true), module(crs),
-                                      priority(999)]))
+    ->  outcome_text(F, [quoted(true), module(crs), priority(999)], Final)
     ;   Final = ''
     ).
 
