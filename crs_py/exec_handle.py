@@ -45,6 +45,8 @@ from crs_py.session import Session, skill_error_message
 PRIM_STATES = ("msl", "m", "s", "l")
 #: The text of every product state code, e.g. ``STATE_TEXTS[9] == "[s,m]"``.
 STATE_TEXTS = tuple(f"[{f},{p}]" for f in PRIM_STATES for p in PRIM_STATES)
+#: The state ``(F, P)`` of each text of :data:`STATE_TEXTS`, e.g. ``STATE_PAIRS["[s,m]"] == ("s", "m")``.
+STATE_PAIRS = {f"[{f},{p}]": (f, p) for f in PRIM_STATES for p in PRIM_STATES}
 
 _DIR_CODES = {"d1": 0, "d2": 1, "d3": 2}
 _QUAL_CODES = {"less": 0, "suit": 1, "more": 2}

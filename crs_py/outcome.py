@@ -4,7 +4,13 @@ The executor reports a run's end as a Prolog term, e.g.
 ``skill_failed(touch(d2),failed(d2,approach_to(d2),[s,m]))``, and a step's
 Final as the states it ended in, e.g. ``[d2-[l,s]]``. :class:`Outcome` keeps
 that text (it *is* the text: an ``Outcome`` is a ``str``, so code comparing
-``result.reason == "inserted"`` keeps working) and adds its parts:
+``result.reason == "inserted"`` keeps working) and adds its parts. The parts
+are never read back from the text: Prolog decomposes its own terms
+(``crs_outcome_fields/2`` of ``prolog/crs_outcome.pl``, read by
+:meth:`Outcome.from_fields`), Python builds the outcomes it makes itself
+(:meth:`Outcome.word`, :meth:`Outcome.timeout`, :meth:`Outcome.error`,
+:meth:`Outcome.of_states`) from their parts, and a trace's summary gives
+them back whole (:meth:`Outcome.from_dict`):
 
 * ``kind``: what happened (``"inserted"``, ``"failed"``, ``"timeout"``,
   ``"force_limit"``, ``"states"``...);
@@ -22,7 +28,7 @@ State letters: ``m`` more than the range, ``s`` suitable, ``l`` less,
 
 from __future__ import annotations
 
-import re
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 #: Plain words for how a control skill fails, by its name (functor).
@@ -55,86 +61,66 @@ _WORDS: dict[str, str] = {
     "settle_limit": "the states did not settle",
 }
 
-_VAR = re.compile(r"(?<![A-Za-z0-9_'])_(?:G|_)?[0-9]+\b")
+#: The characters of a plain word (``not_inserted``), shown with ``_`` as a space.
+_WORD_CHARS = frozenset("abcdefghijklmnopqrstuvwxyz_")
+
+#: The fields of ``crs_outcome_fields/2`` before the ``Dir, F, P`` triples.
+_HEAD = 9
 
 
-def hide_variables(text: str) -> str:
-    """``text`` with Prolog's internal variable names (``_3194``, ``_G12``) shown as ``_``.
-
-    A variable that occurs more than once is named ``_A``, ``_B``... so that
-    sharing stays visible.
-    """
-    names = _VAR.findall(text)
-    repeated = sorted({n for n in names if names.count(n) > 1}, key=names.index)
-    letters = {n: f"_{chr(ord('A') + i % 26)}{i // 26 or ''}" for i, n in enumerate(repeated)}
-    return _VAR.sub(lambda m: letters.get(m.group(0), "_"), text)
-
-
-def split_args(text: str) -> list[str]:
-    """The top-level arguments of a compound term's text (``f(a,g(b,c))`` -> ``[a, g(b,c)]``)."""
-    if "(" not in text or not text.endswith(")"):
-        return []
-    inner = text[text.index("(") + 1:-1]
-    args: list[str] = []
-    depth, start = 0, 0
-    for i, ch in enumerate(inner):
-        if ch in "([{":
-            depth += 1
-        elif ch in ")]}":
-            depth -= 1
-        elif ch == "," and depth == 0:
-            args.append(inner[start:i])
-            start = i + 1
-    args.append(inner[start:])
-    return [a.strip() for a in args]
-
-
-def _split_list(text: str) -> list[str] | None:
-    """The elements of a list's text (``[a,b-[c]]``), or None if it is not one."""
-    text = text.strip()
-    if not (text.startswith("[") and text.endswith("]")):
-        return None
-    if text == "[]":
-        return []
-    return split_args("l(" + text[1:-1] + ")")
-
-
-def _pair(text: str) -> list[str] | None:
-    """A state ``[F,P]`` as ``["F", "P"]``, or None."""
-    items = _split_list(text)
-    if items is None or len(items) != 2 or any(not re.fullmatch(r"[a-z]+", i) for i in items):
-        return None
-    return items
-
-
-def _states(text: str) -> dict[str, list[str]] | None:
-    """``[d1-[s,s],d2-[l,s]]`` (or without the brackets) as a dict, or None."""
-    items = _split_list(text)
-    if items is None:
-        items = split_args("l(" + text + ")")
-    out: dict[str, list[str]] = {}
-    for item in items:
-        d, sep, s = item.partition("-")
-        pair = _pair(s)
-        if not sep or pair is None or not re.fullmatch(r"d[0-9]+", d):
-            return None
-        out[d] = pair
-    return out or None
-
-
-def _state_words(state: list[str]) -> str:
+def _state_words(state: Sequence[str]) -> str:
     return f"force {state[0]} while position {state[1]}"
 
 
-def _states_words(states: dict[str, list[str]]) -> str:
+def _states_words(states: Mapping[str, Sequence[str]]) -> str:
     return "; ".join(f"{d}: force {s[0]}, position {s[1]}" for d, s in states.items())
+
+
+def _plain(word: str) -> str:
+    """``word`` with ``_`` as a space if it is a plain word (a-z and ``_``), else itself."""
+    return word.replace("_", " ") if word and set(word) <= _WORD_CHARS else word
+
+
+def _message(form: str, kind: str, process: str | None, functor: str, direction: str | None,
+             detail: str, state: list[str] | None, states: Mapping[str, list[str]]) -> str:
+    """The plain words of an outcome of the form ``form`` (see ``prolog/crs_outcome.pl``)."""
+    if form in ("failed", "adjust_failed"):
+        if form == "failed":
+            message = f"{process} {FAILURE_WORDS.get(functor, 'failed')}"
+        else:
+            message = f"the adjustment {process} failed"
+        return message + (f": {_state_words(state)}" if state is not None else f" in state {detail}")
+    if form == "no_switch":
+        shown = _states_words(states) if states else detail
+        return f"stage {process} ended ({shown}) and no next stage accepts that"
+    if form == "no_stage_after_adjust":
+        shown = _state_words(state) if state is not None else detail
+        return f"after adjusting {direction} ({shown}) no stage accepts the states"
+    if form == "adjust_limit":
+        return f"gave up after {detail} adjustments"
+    if form == "timeout":
+        what = "the task" if process == "task" else process
+        return f"{what} ran past its time limit"
+    if form == "error":
+        return f"ended by an error: {detail}"
+    if form == "states":
+        return _states_words(states)
+    if form == "state" and state is not None:
+        return _state_words(state)
+    if form == "word":
+        return _WORDS.get(kind, detail)
+    return detail
 
 
 class Outcome(str):
     """Why a run or step ended: the term text plus its parts (see the module doc).
 
-    ``Outcome(text)`` parses ``text``; an unknown shape gets ``kind`` = its
-    name and a message made from the text itself.
+    Build one with :meth:`of` (every part given), :meth:`from_fields`
+    (Prolog's decomposition), :meth:`from_dict` (the JSON form) or the
+    constructors of the outcomes Python makes (:meth:`word`,
+    :meth:`timeout`, :meth:`error`, :meth:`of_states`). ``Outcome(text)``
+    alone is :meth:`word` (a plain one-word reason such as ``"inserted"``);
+    the text is never parsed.
 
     Attributes:
         kind: What happened, e.g. ``"failed"``, ``"timeout"``, ``"inserted"``, ``"states"``.
@@ -155,74 +141,122 @@ class Outcome(str):
     message: str
 
     def __new__(cls, text: str = "") -> "Outcome":
-        clean = hide_variables(str(text))
-        self = super().__new__(cls, clean)
+        self = super().__new__(cls, str(text))
+        word = self.text
+        self.kind = word or "none"
         self.skill = self.process = self.direction = None
         self.state = None
         self.states = {}
-        self._parse(clean)
+        self.message = _WORDS.get(word, _plain(word))
         return self
+
+    @classmethod
+    def of(
+        cls,
+        kind: str,
+        text: str,
+        *,
+        message: str,
+        skill: str | None = None,
+        process: str | None = None,
+        direction: str | None = None,
+        state: Sequence[str] | None = None,
+        states: Mapping[str, Sequence[str]] | None = None,
+    ) -> "Outcome":
+        """The outcome with these parts and this term text (nothing is derived)."""
+        self = super().__new__(cls, text)
+        self.kind = kind
+        self.skill, self.process, self.direction = skill, process, direction
+        self.state = list(state) if state is not None else None
+        self.states = {d: list(s) for d, s in (states or {}).items()}
+        self.message = message
+        return self
+
+    @classmethod
+    def from_fields(cls, text: str, fields: Sequence[Any]) -> "Outcome":
+        """The outcome of the term ``text`` from Prolog's fields of it.
+
+        Args:
+            text: The term's text, as the executor wrote it (variables named ``_``).
+            fields: The list of ``crs_outcome_fields/2`` (``prolog/crs_outcome.pl``):
+                form, kind, skill, process, functor, direction, detail, the
+                state's force and position letters, then ``Dir, F, P`` per
+                direction; ``""`` for none.
+
+        Raises:
+            ValueError: ``fields`` is not such a list.
+        """
+        items = [str(f) for f in fields]
+        if len(items) < _HEAD or (len(items) - _HEAD) % 3:
+            raise ValueError(f"not the fields of crs_outcome_fields/2: {list(fields)!r}")
+        form, kind, skill, process, functor, direction, detail, f, p = items[:_HEAD]
+        rest = items[_HEAD:]
+        states = {rest[k]: [rest[k + 1], rest[k + 2]] for k in range(0, len(rest), 3)}
+        state = [f, p] if f else None
+        message = _message(form, kind, process or None, functor, direction or None, detail,
+                           state, states)
+        if skill:
+            message = f"{skill}: {message}"
+        return cls.of(kind, text, message=message, skill=skill or None, process=process or None,
+                      direction=direction or None, state=state, states=states)
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> "Outcome":
+        """The outcome of its JSON form (:meth:`to_dict`, e.g. read from summary.json).
+
+        Raises:
+            ValueError: ``d`` lacks ``kind``, ``text`` or ``message``.
+        """
+        try:
+            kind, text, message = str(d["kind"]), str(d["text"]), str(d["message"])
+        except KeyError as exc:
+            raise ValueError(f"an outcome object needs {exc.args[0]!r}: {dict(d)!r}") from None
+        state = d.get("state")
+        states = d.get("states") or {}
+
+        def opt(key: str) -> str | None:
+            value = d.get(key)
+            return None if value is None else str(value)
+
+        return cls.of(kind, text, message=message, skill=opt("skill"), process=opt("process"),
+                      direction=opt("direction"),
+                      state=[str(x) for x in state] if state is not None else None,
+                      states={str(k): [str(x) for x in v] for k, v in states.items()})
+
+    @classmethod
+    def word(cls, name: str) -> "Outcome":
+        """A one-word reason or Final (``"inserted"``, ``"force_limit"``, ``"timeout"``...)."""
+        return cls(name)
+
+    @classmethod
+    def empty(cls) -> "Outcome":
+        """No outcome (kind ``"none"``, empty text and message)."""
+        return cls("")
+
+    @classmethod
+    def timeout(cls, process: str) -> "Outcome":
+        """``timeout(Process)``: ``process`` (a process's text, or ``"task"``) ran too long."""
+        return cls.of("timeout", f"timeout({process})", process=process,
+                      message=_message("timeout", "timeout", process, "", None, "", None, {}))
+
+    @classmethod
+    def error(cls, detail: str) -> "Outcome":
+        """``error(Detail)``: the run was ended by an error, ``detail`` in words."""
+        return cls.of("error", f"error({detail})", message=f"ended by an error: {detail}")
+
+    @classmethod
+    def of_states(cls, states: Mapping[str, Sequence[str]], text: str) -> "Outcome":
+        """The Final ``states`` (``{"d2": ["l", "s"]}``, in order), written ``text``."""
+        if not states:
+            return cls.empty() if not text else cls.of("none", text, message=text)
+        one = next(iter(states.items())) if len(states) == 1 else None
+        return cls.of("states", text, states=states, message=_states_words(states),
+                      direction=one[0] if one else None, state=one[1] if one else None)
 
     @property
     def text(self) -> str:
         """The term text (the plain ``str`` value)."""
         return str.__str__(self)
-
-    def _parse(self, text: str) -> None:
-        name = text.split("(", 1)[0].strip()
-        args = split_args(text)
-        self.kind = name or "none"
-        if name == "skill_failed" and len(args) == 2:
-            why = Outcome(args[1])
-            self.kind, self.process, self.direction = why.kind, why.process, why.direction
-            self.state, self.states = why.state, why.states
-            self.skill = args[0]
-            self.message = f"{args[0]}: {why.message}"
-        elif name in ("failed", "adjust_failed") and len(args) == 3:
-            self.direction, self.process = args[0], args[1]
-            self.state = _pair(args[2])
-            if self.state is not None:
-                self.states = {args[0]: self.state}
-            functor = args[1].split("(", 1)[0]
-            if name == "failed":
-                verb = FAILURE_WORDS.get(functor, "failed")
-                self.message = f"{args[1]} {verb}"
-            else:
-                self.message = f"the adjustment {args[1]} failed"
-            if self.state is not None:
-                self.message += f": {_state_words(self.state)}"
-            else:
-                self.message += f" in state {args[2]}"
-        elif name == "no_switch" and len(args) == 2:
-            self.process = args[0]
-            self.states = _states(args[1]) or {}
-            shown = _states_words(self.states) if self.states else args[1]
-            self.message = f"stage {args[0]} ended ({shown}) and no next stage accepts that"
-        elif name == "no_stage_after_adjust" and len(args) == 2:
-            self.direction = args[0]
-            self.state = _pair(args[1])
-            shown = _state_words(self.state) if self.state else args[1]
-            self.message = f"after adjusting {args[0]} ({shown}) no stage accepts the states"
-        elif name == "adjust_limit" and len(args) == 1:
-            self.message = f"gave up after {args[0]} adjustments"
-        elif name == "timeout" and len(args) == 1:
-            self.process = args[0]
-            what = "the task" if args[0] == "task" else args[0]
-            self.message = f"{what} ran past its time limit"
-        elif name == "error" and args:
-            self.message = f"ended by an error: {text[len('error('):-1]}"
-        elif (states := _states(text)) is not None:
-            self.kind, self.states = "states", states
-            if len(states) == 1:
-                self.direction, self.state = next(iter(states.items()))
-            self.message = _states_words(states)
-        elif (pair := _pair(text)) is not None:
-            self.kind, self.state, self.states = "state", pair, {}
-            self.message = _state_words(pair)
-        elif name in _WORDS and not args:
-            self.message = _WORDS[name]
-        else:
-            self.message = text.replace("_", " ") if re.fullmatch(r"[a-z_]+", text) else text
 
     def to_dict(self) -> dict[str, Any]:
         """The JSON form: kind, skill, process, direction, state, states, message, text."""
@@ -238,9 +272,15 @@ class Outcome(str):
         }
 
 
-def as_outcome(value: str) -> Outcome:
-    """``value`` as an :class:`Outcome` (itself when it already is one)."""
-    return value if isinstance(value, Outcome) else Outcome(value)
+def as_outcome(value: str | Mapping[str, Any]) -> Outcome:
+    """``value`` as an :class:`Outcome`: itself when it already is one, the outcome of
+    its JSON form (:meth:`Outcome.from_dict`) for a mapping, else a word
+    (:meth:`Outcome.word`; a text is never parsed)."""
+    if isinstance(value, Outcome):
+        return value
+    if isinstance(value, Mapping):
+        return Outcome.from_dict(value)
+    return Outcome.word(value)
 
 
-__all__ = ["Outcome", "as_outcome", "hide_variables", "split_args", "FAILURE_WORDS"]
+__all__ = ["Outcome", "as_outcome", "FAILURE_WORDS"]

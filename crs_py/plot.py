@@ -66,7 +66,7 @@ def steps_from_trace(trace: Sequence[TickRecord]) -> list[Step]:
         if steps and steps[-1].process == record.process:
             steps[-1].t_end_s = record.t_s
         else:
-            steps.append(Step(record.process, Outcome(""), t_prev, record.t_s))
+            steps.append(Step(record.process, Outcome.empty(), t_prev, record.t_s))
         t_prev = record.t_s
     return [s for s in steps if s.process]
 

@@ -67,6 +67,7 @@ import importlib.resources
 import ctypes
 import itertools
 import os
+import re
 import signal
 import threading
 from dataclasses import dataclass
@@ -85,7 +86,24 @@ from crs_py.errors import (
     SkillFileError,
     UnknownSkillError,
 )
-from crs_py.outcome import hide_variables
+
+
+_VAR = re.compile(r"(?<![A-Za-z0-9_'])_(?:G|_)?[0-9]+\b")
+
+
+def hide_variables(text: str) -> str:
+    """``text`` with Prolog's internal variable names (``_3194``, ``_G12``) shown as ``_``.
+
+    For the messages of Prolog exceptions, whose texts the C API writes
+    (``PL_get_nchars`` with ``CVT_WRITEQ``, SWI-Prolog's message text), so no
+    write option names the variables; a variable that occurs more than once is
+    named ``_A``, ``_B``... so that sharing stays visible. A display rewrite:
+    nothing is read from the text.
+    """
+    names = _VAR.findall(text)
+    repeated = sorted({n for n in names if names.count(n) > 1}, key=names.index)
+    letters = {n: f"_{chr(ord('A') + i % 26)}{i // 26 or ''}" for i, n in enumerate(repeated)}
+    return _VAR.sub(lambda m: letters.get(m.group(0), "_"), text)
 
 
 class Text(str):

@@ -182,7 +182,8 @@ def replay_gif(run: SavedRun, out: str | Path, *, max_frames: int = 80,
 
 
 def _outcome(value: Any) -> Outcome:
-    """An outcome from summary.json: its JSON object (``text``) or a plain string (older files)."""
+    """An outcome from summary.json: its JSON object (:meth:`Outcome.from_dict`), or a
+    plain string of an older file, kept as its text (:meth:`Outcome.word`, never parsed)."""
     if isinstance(value, Mapping):
-        value = value.get("text", "")
-    return Outcome(str(value))
+        return Outcome.from_dict(value)
+    return Outcome.word(str(value))

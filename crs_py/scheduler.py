@@ -41,7 +41,7 @@ from crs_py.errors import (
     SensorFault,
     UnreachablePoseError,
 )
-from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
+from crs_py.exec_handle import STATE_PAIRS, DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
 from crs_py.outcome import Outcome
 from crs_py.interfaces import SensorReading
@@ -184,7 +184,7 @@ class Scheduler:
             self.events.append((self.cell.world.time_s, f"sensor_fault: {exc}"))
             levels = None
         if levels is None:
-            reason = "sensor_fault"
+            reason = Outcome.word("sensor_fault")
         else:
             try:
                 handle = ExecHandle(self.session, task, self.variant,
@@ -203,10 +203,10 @@ class Scheduler:
         inserted = bool(world.inserted())
         success = reason == "success" and (inserted or not inserts)
         if reason == "success" and not success:
-            reason = "believed_success_not_inserted"
+            reason = Outcome.word("believed_success_not_inserted")
         return RunResult(
             success=success,
-            reason=Outcome("inserted" if success and inserts else reason),
+            reason=Outcome.word("inserted") if success and inserts else reason,
             sim_time_s=world.time_s,
             peak_force_n=self.peak_force_n,
             peak_true_force_n=world.peak_contact_force_n,
@@ -321,16 +321,23 @@ class Scheduler:
                 self.ran_insert = True
         skill = info.skill if info.skill != "none" else ""  # "none": the task has ended
         phase = info.phase if info.phase != "none" else ""
-        if not final:
-            final = ",".join(f"{d}-{s}" for d, s in sorted(info.states.items()))
         for kind, name in (("skill", skill), ("stage", phase)):
             cur = live.get(kind)
             if cur is not None and cur.name != name:
                 if kind == "stage":
-                    self.steps.append(Step(cur.name, Outcome(final), cur.t_start_s, t_s))
+                    outcome = self._outcome(final) if final else _states_outcome(info.states)
+                    self.steps.append(Step(cur.name, outcome, cur.t_start_s, t_s))
                 del live[kind]
             if name and kind not in live:
                 live[kind] = _Live(name, t_s, self._limit_for(kind, name))
+
+    def _outcome(self, text: str) -> Outcome:
+        """The outcome of the executor's reason or Final term ``text``, its parts from
+        Prolog (``crs_outcome_fields/2``): one call per run or stage, never per tick."""
+        found = self.session.call("crs", "crs_outcome_fields", [text], 1)
+        if found is None or not isinstance(found[0], list):
+            raise CrsError(f"crs_outcome_fields failed for {text!r}")
+        return Outcome.from_fields(text, found[0])
 
     @staticmethod
     def _live_names(live: Mapping[str, _Live]) -> tuple[str | None, str | None]:
@@ -377,7 +384,7 @@ class Scheduler:
         except CrsError:
             self.cell.settle(5)
 
-    def _loop(self, handle: ExecHandle) -> str:
+    def _loop(self, handle: ExecHandle) -> Outcome:
         cell = self.cell
         live: dict[str, _Live] = {}
         info = handle.info()
@@ -430,38 +437,38 @@ class Scheduler:
         except SafetyStop as exc:
             self._close_stage(live, "stopped")
             self._hold()
-            return exc.reason
+            return Outcome.word(exc.reason)
         except SensorFault as exc:
             self._close_stage(live, "sensor_fault")
             self._hold()
             self.events.append((cell.world.time_s, f"sensor_fault: {exc}"))
-            return "sensor_fault"
+            return Outcome.word("sensor_fault")
         except UnreachablePoseError as exc:
             self._close_stage(live, "unreachable")
             self._hold()
             self.events.append((cell.world.time_s, f"unreachable: {exc}"))
-            return "unreachable_pose"
+            return Outcome.word("unreachable_pose")
         except ProcessTimeout as exc:
             self._close_stage(live, "timeout")
             self._hold()
-            return f"timeout({exc.process})"
+            return Outcome.timeout(exc.process)
         except InputError:
             raise  # bad input (a skill's range beyond the force limit...): exit 2, not a run failure
         except Exception as exc:  # noqa: BLE001 - any fault ends the task cleanly, robot holding
             self._close_stage(live, "error")
             self._hold()
             self.events.append((cell.world.time_s, f"error: {type(exc).__name__}: {exc}"))
-            return f"error({type(exc).__name__}: {exc})"
+            return Outcome.error(f"{type(exc).__name__}: {exc}")
         self._close_stage(live, None)
         if status == "success":
-            return "success"
-        return info.reason or "fail"
+            return Outcome.word("success")
+        return self._outcome(info.reason) if info.reason else Outcome.word("fail")
 
     def _close_stage(self, live: dict[str, _Live], why: str | None) -> None:
         cur = live.pop("stage", None)
         if cur is not None:
             self.steps.append(
-                Step(cur.name, Outcome(why or "end"), cur.t_start_s, self.cell.world.time_s))
+                Step(cur.name, Outcome.word(why or "end"), cur.t_start_s, self.cell.world.time_s))
 
     def _record(
         self, reading: SensorReading, robot_cmds: Mapping[str, Mapping[str, Any]], info: TickInfo
@@ -492,6 +499,18 @@ class Scheduler:
             self.records.append(rec)
         if self.observer is not None:
             self.observer(self.cell.world, rec)
+
+
+def _states_outcome(states: Mapping[str, str]) -> Outcome:
+    """The Final of a stage that ended without an event carrying one: its states
+    (``{"d2": "[l,s]"}``, texts of :data:`~crs_py.exec_handle.STATE_TEXTS`), sorted
+    by direction, written ``d1-[s,s],d2-[l,s]``."""
+    items = sorted(states.items())
+    text = ",".join(f"{d}-{s}" for d, s in items)
+    pairs = {d: STATE_PAIRS.get(s) for d, s in items}
+    if any(p is None for p in pairs.values()):  # a state that is not a pair [F,P]
+        return Outcome.of("other", text, message=text)
+    return Outcome.of_states({d: p for d, p in pairs.items() if p is not None}, text)
 
 
 def task_force_ranges(session: Session, task: str) -> list[tuple[str, float, float]]:

@@ -91,7 +91,7 @@ class _Run:
         self.t_start = self.cell.world.time_s
 
     def end(self, final: str) -> None:
-        self.steps.append(Step(self.process, Outcome(final), self.t_start, self.cell.world.time_s))
+        self.steps.append(Step(self.process, Outcome.word(final), self.t_start, self.cell.world.time_s))
 
 
 def _force(rng: tuple[float, float], speed: float, output: str = "hold") -> dict[str, Any]:
@@ -240,7 +240,7 @@ def run_scripted(
             reason = "inserted" if success else "not_inserted"
         return RunResult(
             success=success,
-            reason=Outcome(reason),
+            reason=Outcome.word(reason),
             sim_time_s=world.time_s,
             peak_force_n=run.peak,
             peak_true_force_n=run.cell.world.peak_contact_force_n,

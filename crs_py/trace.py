@@ -115,7 +115,7 @@ class Step:
     Attributes:
         process: The control skill (or controller phase), e.g. ``"approach_to(d2)"``.
         final: How it ended (:class:`~crs_py.outcome.Outcome`; a plain ``str``
-            given here is parsed into one): its Final states (``[d2-[l,s]]``),
+            given here is taken as a word, see :func:`~crs_py.outcome.as_outcome`): its Final states (``[d2-[l,s]]``),
             a failure (``failed(d2,touch_to(d2),[l,l])``) or ``timeout``...
         t_start_s: Simulated time it started, s.
         t_end_s: Simulated time it ended, s.
@@ -144,7 +144,8 @@ class RunResult:
         reason: Why the run ended, an :class:`~crs_py.outcome.Outcome` (a ``str``
             such as ``"inserted"``, ``"force_limit"``, ``"timeout(task)"``, with
             ``kind``, ``skill``, ``process``, ``direction``, ``state`` and a
-            plain-words ``message``); a plain ``str`` given here is parsed.
+            plain-words ``message``); a plain ``str`` given here is taken as a
+            word (:func:`~crs_py.outcome.as_outcome`), never parsed.
         sim_time_s: Simulated time used, s.
         peak_force_n: Largest measured contact force magnitude, N (readings
             the force guard believed).

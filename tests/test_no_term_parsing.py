@@ -26,7 +26,6 @@ PATTERN = re.compile(
 #: Files that still parse term text (issue 10, typed messages across the bridge).
 STILL_PARSING = {
     "crs_py/live.py",       # the phase text adjust(Dir,CS) of a tick record
-    "crs_py/outcome.py",    # reasons and Final states read back from their text
 }
 
 

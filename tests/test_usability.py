@@ -18,44 +18,18 @@ from pathlib import Path
 import pytest
 
 from crs_py.cli import build_parser, main
-from crs_py.outcome import Outcome, hide_variables
+from crs_py.prolog_engine import hide_variables
 from tests.helpers import CRS, REPO, crs
 
 # ------------------------------------------------------------------ item 2
 
 
-def test_a_failure_term_becomes_kind_skill_direction_state_and_words() -> None:
-    out = Outcome("skill_failed(touch(d2),failed(d2,approach_to(d2),[s,m]))")
-    assert out == "skill_failed(touch(d2),failed(d2,approach_to(d2),[s,m]))"  # still the text
-    assert (out.kind, out.skill, out.process, out.direction) == (
-        "failed", "touch(d2)", "approach_to(d2)", "d2")
-    assert out.state == ["s", "m"] and out.states == {"d2": ["s", "m"]}
-    assert out.message == "touch(d2): approach_to(d2) touched short: force s while position m"
-    d = out.to_dict()
-    assert d["text"] == out.text and d["state"] == ["s", "m"] and json.loads(json.dumps(d)) == d
-    assert pickle.loads(pickle.dumps(out)).message == out.message
-
-
-@pytest.mark.parametrize("text, kind, states, words", [
-    ("[d1-[s,s],d2-[l,s]]", "states", {"d1": ["s", "s"], "d2": ["l", "s"]},
-     "d1: force s, position s; d2: force l, position s"),
-    ("timeout(touch_to(d2))", "timeout", {}, "touch_to(d2) ran past its time limit"),
-    ("skill_failed(fit(d1,d2),no_switch(s1,[d1-[l,m],d2-[s,s]]))", "no_switch",
-     {"d1": ["l", "m"], "d2": ["s", "s"]}, "fit(d1,d2): stage s1 ended"),
-    ("force_limit", "force_limit", {}, "force limit"),
-    ("inserted", "inserted", {}, "bottom of the hole"),
-])
-def test_every_shape_of_outcome_has_a_kind_and_a_sentence(
-        text: str, kind: str, states: dict[str, list[str]], words: str) -> None:
-    out = Outcome(text)
-    assert out.kind == kind and out.states == states
-    assert words in out.message
+# The outcomes' parts: tests/test_outcome.py.
 
 
 def test_prolog_variable_names_never_reach_a_message() -> None:
     assert hide_variables("foo(_3212) (error(existence_error(skill,foo(_3212)),_G3202))") == \
         "foo(_A) (error(existence_error(skill,foo(_A)),_))"
-    assert Outcome("error(PrologError: bad _123)").message == "ended by an error: PrologError: bad _"
     for args in (["reduce", "foo(_)"], ["run", "touch(X)"]):
         proc = crs(*args)
         assert proc.returncode == 2, proc.stderr
