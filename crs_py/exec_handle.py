@@ -10,7 +10,8 @@ with two integers in and, on most ticks, one integer out:
   atom the bridge converts costs 1-3 us;
 * the reply is the tick number alone for a quiet tick, else one
   flat list of atoms and numbers, ``[Tick, Status, Reason | Sections]``,
-  whose tagged sections carry only what changed: ``w`` skill/phase/active,
+  whose tagged sections carry only what changed: ``w`` skill/phase (with
+  its kind and what an adjustment adjusts, :class:`~crs_py.trace.PhaseInfo`)/active,
   ``s`` states (integer codes, :data:`STATE_TEXTS`), ``c`` commands (with
   their numbers), ``o`` outputs alone, ``e`` events (four atoms each: kind,
   subject, Final, text; :class:`Event`). The handle keeps the last
@@ -39,6 +40,7 @@ from typing import Any, NamedTuple
 
 from crs_py.errors import CrsError, InputError, ParameterError, PrologError, SkillError
 from crs_py.session import Session, skill_error_message
+from crs_py.trace import PhaseInfo
 
 #: Primitive states by their code in the state codes of ``crs_exec_step/3``:
 #: the product state ``[F,P]`` has the code ``4*F + P``.
@@ -111,6 +113,8 @@ class TickInfo:
         commands: Per direction of the active stage, its :class:`DirCommand`.
         active: The directions whose inputs the next tick needs, in order.
         events: The texts of this tick's events (:attr:`Event.text`), oldest first.
+        phase_info: What the phase is: its kind and what an adjustment adjusts
+            (the same object while the phase does not change).
         event_data: This tick's events as :class:`Event` values, oldest first
             (the same events as ``events``, so not compared).
 
@@ -129,6 +133,7 @@ class TickInfo:
     active: tuple[str, ...] = ()
     events: tuple[str, ...] = ()
     event_data: tuple[Event, ...] = field(default=(), compare=False)
+    phase_info: PhaseInfo = PhaseInfo("none")
 
 
 def input_code(dirs: Sequence[str], force_in: Sequence[str], pos_in: Sequence[str]) -> int:
@@ -186,9 +191,10 @@ def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
         states: dict[str, str] = {}
         commands: dict[str, DirCommand] = {}
         active: tuple[str, ...] = ()
+        phase_info = PhaseInfo("none")
     else:
         skill, phase, states = prev.skill, prev.phase, prev.states
-        commands, active = prev.commands, prev.active
+        commands, active, phase_info = prev.commands, prev.active, prev.phase_info
     events: tuple[str, ...] = ()
     event_data: tuple[Event, ...] = ()
     i, end = 3, len(reply)
@@ -196,9 +202,10 @@ def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
         while i < end:
             tag = reply[i]
             if tag == "w":
-                n = reply[i + 3]
-                skill, phase, active = str(reply[i + 1]), str(reply[i + 2]), tuple(reply[i + 4:i + 4 + n])
-                i += 4 + n
+                n = reply[i + 6]
+                skill, phase, active = str(reply[i + 1]), str(reply[i + 2]), tuple(reply[i + 7:i + 7 + n])
+                phase_info = PhaseInfo(str(reply[i + 3]), str(reply[i + 4]), str(reply[i + 5]))
+                i += 7 + n
                 continue
             n = reply[i + 1]
             i += 2
@@ -244,6 +251,7 @@ def apply_reply(prev: TickInfo | None, reply: Sequence[Any]) -> TickInfo:
         active=active,
         events=events,
         event_data=event_data,
+        phase_info=phase_info,
     )
 
 

@@ -192,9 +192,10 @@ class LiveView:
         """The run entered the phase ``tick.process``: move the active mark."""
         self.process = tick.process
         self._tree_lines = None
-        if tick.process.startswith("adjust("):
+        phase = tick.phase_info
+        if phase is not None and phase.kind == "adjust":
             if self._active is not None:
-                self.rows[self._active].note = f"adjusting {_adjusted(tick.process)}"
+                self.rows[self._active].note = f"adjusting {phase.skill}"
             return
         found = None
         start = 0 if self._active is None else self._stage_rows.index(self._active)
@@ -354,12 +355,6 @@ class LiveView:
         if self._screen is not None:
             self._screen.update(self.renderable(outcome), refresh=True)
             self.redraws += 1
-
-
-def _adjusted(phase: str) -> str:
-    """The control skill of an adjustment phase ``adjust(d2,approach_to(d2))``."""
-    inner = phase[len("adjust("):-1]
-    return inner.partition(",")[2] or inner
 
 
 def combine(observers: Sequence[Callable[["WorldView", "TickRecord"], None] | None]

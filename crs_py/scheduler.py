@@ -493,7 +493,7 @@ class Scheduler:
         px, py, pz = reading.p_TTool_T.tolist()
         fx, fy, fz, tx, ty, tz = reading.F_Tool_T.tolist()
         rec = TickRecord(self.cell.world.time_s, (px, py, pz), (fx, fy, fz, tx, ty, tz),
-                         dict(reading.qualitative), cmds, info.phase, states)
+                         dict(reading.qualitative), cmds, info.phase, states, info.phase_info)
         self._last_rec = rec
         if self.trace_on:
             self.records.append(rec)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 from crs_py.outcome import Outcome, as_outcome
 
@@ -27,6 +27,22 @@ STATE_PAIRS: dict[str, tuple[str, str]] = {
 ``STATE_PAIRS["[l,s]"] == ("l", "s")`` (a table, so no reader parses the text)."""
 
 
+class PhaseInfo(NamedTuple):
+    """What the phase driving a tick is, from the executor (the ``w`` section of
+    the tick reply, ``prolog/crs.pl``): never read from the phase's text.
+
+    Attributes:
+        kind: ``"stage"`` (a stage of the skill), ``"adjust"`` (an adjustment)
+            or ``"none"`` (the task has ended).
+        direction: The direction an adjustment adjusts (``"d2"``), else ``""``.
+        skill: The control skill an adjustment adjusts (``"approach_to(d2)"``), else ``""``.
+    """
+
+    kind: str
+    direction: str = ""
+    skill: str = ""
+
+
 @dataclass
 class TickRecord:
     """What happened in one control tick.
@@ -39,6 +55,9 @@ class TickRecord:
         commands: Per direction (``"d1"``...), ``{"mode", "output", "speed"}``.
         process: Name of the control skill (or controller phase) driving the tick.
         states: Per direction, the automaton state (e.g. ``"[l,s]"``), if any.
+        phase_info: What the phase driving the tick is (a stage, an adjustment),
+            from the executor; None when not known (a scripted controller, a
+            trace read back). Not written to trace files and not compared.
 
     The scheduler's records of consecutive ticks share their ``commands``
     and ``states`` dicts while those do not change; treat a record's dicts
@@ -52,6 +71,7 @@ class TickRecord:
     commands: dict[str, dict[str, Any]] = field(default_factory=dict)
     process: str = ""
     states: dict[str, str] = field(default_factory=dict)
+    phase_info: PhaseInfo | None = field(default=None, compare=False)
 
     @classmethod
     def from_reading(

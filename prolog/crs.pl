@@ -183,7 +183,9 @@ status_parts(done(fail(R)), fail, RT) :-
     running, success or fail, Reason '' unless fail (the text of the
     reason term). Each section is a tag, a count N and N groups:
 
-      w, Skill, Phase, N, Dir...          where: skill, phase, active dirs
+      w, Skill, Phase, Kind, ADir, ACS, N, Dir...
+                                          where: skill, phase, its kind,
+                                          the adjustment, active dirs
       s, N, Dir, State...                 product state per direction
       c, N, Dir, Mode, Output, PLo, PHi, FLo, FHi...
       o, N, Dir, Output...                outputs alone (same mode, range)
@@ -191,7 +193,10 @@ status_parts(done(fail(R)), fail, RT) :-
 
     State is the integer 4*F + P of the state [F,P] with the codes msl 0,
     m 1, s 2, l 3 (state_code/2), or the state's text if it is not such
-    a pair. Skill and Phase are atoms of their texts. An event is four
+    a pair. Skill and Phase are atoms of their texts; Kind is the
+    phase's kind, stage, adjust or none (phase_parts/4), and ADir, ACS
+    the direction and the text of the control skill an adjust phase
+    adjusts ('' '' for the other kinds). An event is four
     atoms (event_fields/3): its name, the name of its first argument (the
     skill or stage it is about), the text of the Final state it carries
     ('' for none) and its own text, for the event log. A section
@@ -617,19 +622,32 @@ head_fields(Exec, [Tick, ST, Reason|Tail], Tail) :-
 
 %!  where_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The section `w, Skill, Phase, N, Dir...` of Exec, with the N
-%   directions the next tick steps.
+%   The section `w, Skill, Phase, Kind, ADir, ACS, N, Dir...` of Exec
+%   (phase_parts/4), with the N directions the next tick steps.
 
-where_fields(Exec, [w, Sk, Ph, N|Dirs], Tail) :-
+where_fields(Exec, [w, Sk, Ph, Kind, ADir, ACS, N|Dirs], Tail) :-
     exec_where(Exec, Skill, Phase),
     exec_active(Exec, Active),
     term_text(Skill, SkT),
     phase_text(Phase, PT),
     atom_string(Sk, SkT),
     atom_string(Ph, PT),
+    phase_parts(Phase, Kind, ADir, ACS),
     pairs_keys(Active, Keys),
     length(Keys, N),
     append(Keys, Tail, Dirs).
+
+%!  phase_parts(+Phase, -Kind, -Dir, -ControlSkill) is det.
+%
+%   The kind of a phase of exec_where/3 (`stage`, `adjust` or `none`)
+%   and, for `adjust(Dir, CS)`, Dir and the text of CS as an atom ('' ''
+%   for the other kinds).
+
+phase_parts(stage(_), stage, '', '').
+phase_parts(adjust(D, CS), adjust, D, CSA) :-
+    term_text(CS, CST),
+    atom_string(CSA, CST).
+phase_parts(none, none, '', '').
 
 %!  states_fields(+Exec, -Fields, ?Tail) is det.
 %

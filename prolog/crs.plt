@@ -39,7 +39,7 @@ sections([Tick, St, Reason|Rest], [Tick, St, Reason], Sections) :-
 sections([Tag-Items|Ss]) --> section_(Tag, Items), !, sections(Ss).
 sections([]) --> [].
 
-section_(w, [Sk, Ph|Dirs]) --> [w, Sk, Ph, N], { length(Dirs, N) }, Dirs.
+section_(w, [Sk, Ph|Dirs]) --> [w, Sk, Ph, _, _, _, N], { length(Dirs, N) }, Dirs.
 section_(s, Items) --> [s, N], { M is 2*N, length(Items, M) }, Items.
 section_(c, Items) --> [c, N], { M is 7*N, length(Items, M) }, Items.
 section_(o, Items) --> [o, N], { M is 2*N, length(Items, M) }, Items.
@@ -76,6 +76,8 @@ test(exec_view_sections) :-
     sections(V, Head, Ss),
     assertion(Head == [0, running, '']),
     assertion(section(w, Ss, ['touch(d2)', 'approach_to(d2)', d2])),
+    once(append(_, [w, _, _, Kind, ADir, ACS|_], V)),
+    assertion(Kind-ADir-ACS == stage-''-''),
     assertion(section(s, Ss, [d2, 0])),                 % [msl,msl]
     section(c, Ss, [d2, position, hold, PLo, _, _, _]),
     assertion(float(PLo)),
@@ -110,6 +112,14 @@ test(exec_step_reply_only_what_changed) :-
     assertion(R7 == [6, success, '']),                % finished: not quiet
     crs_exec_close(Id),
     crs_exec_close(Id).
+
+test(phase_parts) :-
+    crs:phase_parts(adjust(d2, approach_to(d2)), K, D, CS),
+    assertion(K-D-CS == adjust-d2-'approach_to(d2)'),
+    crs:phase_parts(stage(touch_to(d2)), K2, D2, CS2),
+    assertion(K2-D2-CS2 == stage-''-''),
+    crs:phase_parts(none, K3, _, _),
+    assertion(K3 == none).
 
 test(state_codes) :-
     forall(( member(F, [msl, m, s, l]), member(P, [msl, m, s, l]) ),

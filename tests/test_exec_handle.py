@@ -37,6 +37,7 @@ def test_changes_add_up_to_the_whole_view(session: Session, task: str, variant: 
     """
     rng = random.Random(f"{task}-{variant}")
     seen: set[str] = set()
+    kinds: set[str] = set()
     changed_ticks = 0
     ticks = 0
     skipped = 0
@@ -69,6 +70,14 @@ def test_changes_add_up_to_the_whole_view(session: Session, task: str, variant: 
                 if info.states is not prev.states:
                     changed_ticks += 1
                 seen.update(ev.kind for ev in info.event_data)
+                # An adjustment's phase says what it adjusts (the same as its
+                # adjust event), a stage's says it is one.
+                for ev in info.event_data:
+                    if ev.kind == "adjust":
+                        kinds.add(info.phase_info.kind)
+                        assert info.phase_info.direction in info.active
+                if not info.event_data and info.status == "running":
+                    assert info.phase_info.kind in ("stage", "adjust")
             # The view fetched whole agrees with the one kept by applying changes.
             assert handle.info() == info
             assert handle.calls + handle.skipped == info.tick
@@ -82,6 +91,7 @@ def test_changes_add_up_to_the_whole_view(session: Session, task: str, variant: 
     assert {"skill_start", "stage_start", "switch", "success", "fail", "done"} <= seen
     if task != "touch(d2)":
         assert {"adjust", "adjusted"} <= seen
+        assert "adjust" in kinds
 
 
 def test_unchanged_ticks_share_the_dicts(session: Session) -> None:

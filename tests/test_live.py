@@ -20,7 +20,7 @@ import pytest
 
 from crs_py.live import REFRESH_HZ, LiveView, outline
 from crs_py.session import Session
-from crs_py.trace import TickRecord
+from crs_py.trace import PhaseInfo, TickRecord
 from tests.helpers import CRS, REPO, crs
 
 _ANSI = re.compile(r"\x1b\[[0-9;?]*[A-Za-z]")
@@ -82,10 +82,11 @@ def fit_tree() -> dict[str, Any]:
         return session.reduce("fit(d1,d2)")
 
 
-def _tick(t_s: float, process: str, states: dict[str, str]) -> TickRecord:
+def _tick(t_s: float, process: str, states: dict[str, str],
+          phase: PhaseInfo | None = None) -> TickRecord:
     return TickRecord(t_s=t_s, p_TTool_T=(0.001, 0.0, 0.002), F_Tool_T=(0.5, 0.0, -3.0, 0, 0, 0),
                       commands={d: {"mode": "force"} for d in states}, process=process,
-                      states=states)
+                      states=states, phase_info=phase or PhaseInfo("stage"))
 
 
 class FakeClock:
@@ -120,7 +121,8 @@ def test_view_marks_active_stage_adjustment_and_rate_limits(fit_tree: dict[str, 
         view(None, _tick(0.008 + i * 0.004, first, {"d1": "[l,m]", "d2": "[s,s]"}))  # type: ignore[arg-type]
     assert view.redraws == 1
     clock.now = 1.0
-    view(None, _tick(0.5, "adjust(d2,approach_to(d2))", {"d2": "[l,m]"}))  # type: ignore[arg-type]
+    adjusting = PhaseInfo("adjust", "d2", "approach_to(d2)")  # the executor says so, not the text
+    view(None, _tick(0.5, "adjust(d2,approach_to(d2))", {"d2": "[l,m]"}, adjusting))  # type: ignore[arg-type]
     assert view.rows[1].note == "adjusting approach_to(d2)"
     view(None, _tick(0.6, first, {"d1": "[l,m]", "d2": "[s,s]"}))  # type: ignore[arg-type]
     assert view.rows[1].note == "" and view.rows[1].status == "active"

@@ -2,10 +2,9 @@
 
 Prolog hands Python structured data (JSON lists, codes); cutting term text at
 ``]``, stripping brackets or splitting arguments by hand is what this test
-looks for. :data:`STILL_PARSING` lists the files that still do, each to be
-emptied by the change that gives it structured data; a file not listed that
-starts to parse fails the test, and so does a listed file that no longer does
-(take it off the list).
+looks for. :data:`STILL_PARSING` lists the files that still do: none (the
+last ones, outcome.py and live.py, now get fields from Prolog). A file that
+starts to parse fails the test, and so would a listed file that no longer does.
 """
 
 from __future__ import annotations
@@ -23,10 +22,9 @@ PATTERN = re.compile(
     r"""|\b_?split_args\(|\b_split_list\("""
 )
 
-#: Files that still parse term text (issue 10, typed messages across the bridge).
-STILL_PARSING = {
-    "crs_py/live.py",       # the phase text adjust(Dir,CS) of a tick record
-}
+#: Files that still parse term text (issue 10, typed messages across the bridge):
+#: none. A file that starts to must get structured data from Prolog instead.
+STILL_PARSING: set[str] = set()
 
 
 def parsing_files() -> set[str]:
