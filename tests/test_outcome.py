@@ -99,6 +99,7 @@ def test_prolog_names_variables_in_the_fields(prolog: "Session") -> None:
 
 def test_a_plain_text_is_a_word_and_a_mapping_its_json_form() -> None:
     word = as_outcome("not_inserted")
-    assert (word.kind, word.message, word.states) == ("not_inserted", "the shaft is not at the bottom of the hole", {})
+    assert (word.kind, word.message, word.states) == (
+        "not_inserted", "the shaft is not at the bottom of the hole", {})
     assert as_outcome(word) is word
     assert as_outcome(word.to_dict()).to_dict() == word.to_dict()
