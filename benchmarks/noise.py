@@ -55,8 +55,8 @@ def run_level(session: Session, noise_n: float, seeds: int) -> dict[str, Any]:
         if sched.tare is not None:
             sigmas.append(sched.tare.sigma_n)
         if not result.success:
-            reasons[result.reason.split("(")[0] + ("(" + result.reason.split("(")[1].split(",")[0]
-                                                 if "(" in result.reason else "")] += 1
+            why = result.reason  # its parts, never cut from its text
+            reasons[f"{why.skill}: {why.kind}" if why.skill else why.text] += 1
     lo, hi = wilson(ok, seeds)
     return {"noise_n": noise_n, "runs": seeds, "successes": ok, "ci95": [round(lo, 3), round(hi, 3)],
             "tare_sigma_n": round(sum(sigmas) / max(1, len(sigmas)), 3), "failures": dict(reasons)}
