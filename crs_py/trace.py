@@ -9,7 +9,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any, NamedTuple, Protocol
 
 from crs_py.outcome import Outcome, as_outcome
 
@@ -27,6 +27,22 @@ STATE_PAIRS: dict[str, tuple[str, str]] = {
 ``STATE_PAIRS["[l,s]"] == ("l", "s")`` (a table, so no reader parses the text)."""
 
 
+class PhaseInfo(NamedTuple):
+    """What the phase driving a tick is, from the executor (the ``w`` section of
+    the tick reply, ``prolog/crs.pl``): never read from the phase's text.
+
+    Attributes:
+        kind: ``"stage"`` (a stage of the skill), ``"adjust"`` (an adjustment)
+            or ``"none"`` (the task has ended).
+        direction: The direction an adjustment adjusts (``"d2"``), else ``""``.
+        skill: The control skill an adjustment adjusts (``"approach_to(d2)"``), else ``""``.
+    """
+
+    kind: str
+    direction: str = ""
+    skill: str = ""
+
+
 @dataclass
 class TickRecord:
     """What happened in one control tick.
@@ -39,6 +55,9 @@ class TickRecord:
         commands: Per direction (``"d1"``...), ``{"mode", "output", "speed"}``.
         process: Name of the control skill (or controller phase) driving the tick.
         states: Per direction, the automaton state (e.g. ``"[l,s]"``), if any.
+        phase_info: What the phase driving the tick is (a stage, an adjustment),
+            from the executor; None when not known (a scripted controller, a
+            trace read back). Not written to trace files and not compared.
 
     The scheduler's records of consecutive ticks share their ``commands``
     and ``states`` dicts while those do not change; treat a record's dicts
@@ -52,6 +71,7 @@ class TickRecord:
     commands: dict[str, dict[str, Any]] = field(default_factory=dict)
     process: str = ""
     states: dict[str, str] = field(default_factory=dict)
+    phase_info: PhaseInfo | None = field(default=None, compare=False)
 
     @classmethod
     def from_reading(
@@ -115,7 +135,7 @@ class Step:
     Attributes:
         process: The control skill (or controller phase), e.g. ``"approach_to(d2)"``.
         final: How it ended (:class:`~crs_py.outcome.Outcome`; a plain ``str``
-            given here is parsed into one): its Final states (``[d2-[l,s]]``),
+            given here is taken as a word, see :func:`~crs_py.outcome.as_outcome`): its Final states (``[d2-[l,s]]``),
             a failure (``failed(d2,touch_to(d2),[l,l])``) or ``timeout``...
         t_start_s: Simulated time it started, s.
         t_end_s: Simulated time it ended, s.
@@ -144,7 +164,8 @@ class RunResult:
         reason: Why the run ended, an :class:`~crs_py.outcome.Outcome` (a ``str``
             such as ``"inserted"``, ``"force_limit"``, ``"timeout(task)"``, with
             ``kind``, ``skill``, ``process``, ``direction``, ``state`` and a
-            plain-words ``message``); a plain ``str`` given here is parsed.
+            plain-words ``message``); a plain ``str`` given here is taken as a
+            word (:func:`~crs_py.outcome.as_outcome`), never parsed.
         sim_time_s: Simulated time used, s.
         peak_force_n: Largest measured contact force magnitude, N (readings
             the force guard believed).

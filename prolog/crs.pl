@@ -19,6 +19,7 @@
             crs_time_limit/2,
             crs_process_limit/3,
             crs_task_force_ranges/2,
+            crs_outcome_fields/2,
             reduce/2,
             dry_run/4,
             exec_start/3,
@@ -68,6 +69,7 @@ view.
 :- use_module(crs_fsa_view).
 :- use_module(crs_skill_view).
 :- use_module(crs_dry_run).
+:- use_module(crs_outcome).
 
                  /*******************************
                  *       TIME LIMITS, RANGES    *
@@ -143,7 +145,7 @@ force_range_row([S, D, Lo, Hi], [SA, D, Lo, Hi]) :-
 status_parts(running, running, null).
 status_parts(done(success), success, null).
 status_parts(done(fail(R)), fail, RT) :-
-    term_text(R, RT).
+    outcome_text(R, [quoted(true), module(crs_text)], RT).
 
                  /*******************************
                  *      REAL-TIME EXECUTION     *
@@ -181,7 +183,9 @@ status_parts(done(fail(R)), fail, RT) :-
     running, success or fail, Reason '' unless fail (the text of the
     reason term). Each section is a tag, a count N and N groups:
 
-      w, Skill, Phase, N, Dir...          where: skill, phase, active dirs
+      w, Skill, Phase, Kind, ADir, ACS, N, Dir...
+                                          where: skill, phase, its kind,
+                                          the adjustment, active dirs
       s, N, Dir, State...                 product state per direction
       c, N, Dir, Mode, Output, PLo, PHi, FLo, FHi...
       o, N, Dir, Output...                outputs alone (same mode, range)
@@ -189,7 +193,10 @@ status_parts(done(fail(R)), fail, RT) :-
 
     State is the integer 4*F + P of the state [F,P] with the codes msl 0,
     m 1, s 2, l 3 (state_code/2), or the state's text if it is not such
-    a pair. Skill and Phase are atoms of their texts. An event is four
+    a pair. Skill and Phase are atoms of their texts; Kind is the
+    phase's kind, stage, adjust or none (phase_parts/4), and ADir, ACS
+    the direction and the text of the control skill an adjust phase
+    adjusts ('' '' for the other kinds). An event is four
     atoms (event_fields/3): its name, the name of its first argument (the
     skill or stage it is about), the text of the Final state it carries
     ('' for none) and its own text, for the event log. A section
@@ -615,19 +622,32 @@ head_fields(Exec, [Tick, ST, Reason|Tail], Tail) :-
 
 %!  where_fields(+Exec, -Fields, ?Tail) is det.
 %
-%   The section `w, Skill, Phase, N, Dir...` of Exec, with the N
-%   directions the next tick steps.
+%   The section `w, Skill, Phase, Kind, ADir, ACS, N, Dir...` of Exec
+%   (phase_parts/4), with the N directions the next tick steps.
 
-where_fields(Exec, [w, Sk, Ph, N|Dirs], Tail) :-
+where_fields(Exec, [w, Sk, Ph, Kind, ADir, ACS, N|Dirs], Tail) :-
     exec_where(Exec, Skill, Phase),
     exec_active(Exec, Active),
     term_text(Skill, SkT),
     phase_text(Phase, PT),
     atom_string(Sk, SkT),
     atom_string(Ph, PT),
+    phase_parts(Phase, Kind, ADir, ACS),
     pairs_keys(Active, Keys),
     length(Keys, N),
     append(Keys, Tail, Dirs).
+
+%!  phase_parts(+Phase, -Kind, -Dir, -ControlSkill) is det.
+%
+%   The kind of a phase of exec_where/3 (`stage`, `adjust` or `none`)
+%   and, for `adjust(Dir, CS)`, Dir and the text of CS as an atom ('' ''
+%   for the other kinds).
+
+phase_parts(stage(_), stage, '', '').
+phase_parts(adjust(D, CS), adjust, D, CSA) :-
+    term_text(CS, CST),
+    atom_string(CSA, CST).
+phase_parts(none, none, '', '').
 
 %!  states_fields(+Exec, -Fields, ?Tail) is det.
 %
@@ -739,9 +759,7 @@ event_fields(ev(T, E), [Kind, Subject, Final, Text|Tail], Tail) :-
         Subject = ''
     ),
     (   event_final(E, F)
-    ->  with_output_to(atom(Final),
-                       write_term(F, [quoted(true), numbervars(true), module(crs),
-                                      priority(999)]))
+    ->  outcome_text(F, [quoted(true), module(crs), priority(999)], Final)
     ;   Final = ''
     ).
 
