@@ -71,7 +71,7 @@ from numpy.typing import NDArray
 from crs_py.errors import ParameterError, SafetyStop
 from crs_py.frames import AXIS, TaskFrames, make_pose
 from crs_py.interfaces import AxisCommand, RobotLibrary, SensorReading
-from crs_py.safety import ForceGuard, GuardConfig
+from crs_py.safety import V3, ForceGuard, GuardConfig
 
 Mat = NDArray[np.float64]
 
@@ -152,7 +152,14 @@ class Robot:
         self._workspace = tuple((float(lo), float(hi)) for lo, hi in self.workspace_T.tolist())
         X_TTool = frames.tool_in_T(library.read_tool_pose())
         self._R_TTool = X_TTool[:3, :3].copy()
-        self.p_cmd_T = X_TTool[:3, 3].copy()
+        #: The commanded tool position in T as plain floats (see :attr:`p_cmd_T`), m.
+        self._p: V3 = (float(X_TTool[0, 3]), float(X_TTool[1, 3]), float(X_TTool[2, 3]))
+        # The commanded tool pose in B is X_BT X_TTool with the orientation fixed:
+        # its rotation R_BT R_TTool once, its position R_BT p + p_BT per tick in floats.
+        X_BT = frames.X_BT
+        self._X_BTool0 = make_pose((0.0, 0.0, 0.0), X_BT[:3, :3] @ self._R_TTool)
+        self._R_BT_rows = tuple(tuple(float(v) for v in row) for row in X_BT[:3, :3].tolist())
+        self._p_BT = (float(X_BT[0, 3]), float(X_BT[1, 3]), float(X_BT[2, 3]))
         self.contact_speed = float(contact_speed_m_s)
         self.stopped: str = ""
         cfg = dataclasses.replace(guard or GuardConfig(), guard_fraction=stop_fraction)
@@ -163,6 +170,15 @@ class Robot:
         self._held = False
         #: The last commands parsed: (limits, a copy of the commands, parsed).
         self._parsed: tuple[tuple[float, float], dict[str, Any], dict[str, AxisCommand]] | None = None
+
+    @property
+    def p_cmd_T(self) -> Mat:
+        """The commanded tool position in T, m (a new array)."""
+        return np.array(self._p)
+
+    @p_cmd_T.setter
+    def p_cmd_T(self, p_T: Mat) -> None:
+        self._p = (float(p_T[0]), float(p_T[1]), float(p_T[2]))
 
     def clear_stop(self) -> None:
         """Release a latched safety stop."""
@@ -190,7 +206,8 @@ class Robot:
         """
         if self._screened is not None and reading is self._screened[1]:
             return reading
-        ok = self.guard.screen(reading.F_Tool_T[:3], reading.valid, self.p_cmd_T)
+        fx, fy, fz, _, _, _ = reading.F_Tool_T.tolist()
+        ok = self.guard.screen3((fx, fy, fz), reading.valid, self._p)
         out = reading if ok == reading.valid else dataclasses.replace(reading, valid=False)
         self._screened = (reading, out)
         self._held = ok != reading.valid
@@ -204,15 +221,22 @@ class Robot:
         the force climbs at most ``k * contact_speed * dt`` per tick and the
         stop trips before the limit.
         """
-        fx, fy, fz = float(F_T[0]), float(F_T[1]), float(F_T[2])
+        v = (float(v_T[0]), float(v_T[1]), float(v_T[2]))
+        out = self._cap_push3(v, (float(F_T[0]), float(F_T[1]), float(F_T[2])))
+        return v_T if out is v else np.array(out)
+
+    def _cap_push3(self, v_T: V3, F_T: V3) -> V3:
+        """:meth:`cap_push` on plain 3-tuples (m/s, N); ``v_T`` itself when not capped."""
+        fx, fy, fz = F_T
         magnitude = math.sqrt(fx * fx + fy * fy + fz * fz)
         if magnitude <= self.contact_force_n:
             return v_T
-        n = F_T / magnitude  # points away from the obstacle
-        into = -float(v_T @ n)
+        nx, ny, nz = fx / magnitude, fy / magnitude, fz / magnitude  # points away from the obstacle
+        into = -(v_T[0] * nx + v_T[1] * ny + v_T[2] * nz)
         if into <= self.contact_speed:
             return v_T
-        return v_T + (into - self.contact_speed) * n
+        c = into - self.contact_speed
+        return (v_T[0] + c * nx, v_T[1] + c * ny, v_T[2] + c * nz)
 
     def comply(self, force_n: float) -> float:
         """The speed along +D of an uncommanded direction under force ``force_n``, m/s."""
@@ -285,24 +309,27 @@ class Robot:
             reading = self.screen(reading)
         self._screened = None
         held, self._held = self._held, False
-        F = reading.F_Tool_T[:3]
-        F_list = F.tolist()
+        # Plain floats on this path: numpy costs 1-5 us an operation on 3-vectors.
+        fx, fy, fz, _, _, _ = reading.F_Tool_T.tolist()
+        F_list = [fx, fy, fz]
         dt = self.library.dt_s
-        v = np.zeros(3)
+        valid = reading.valid
+        v3 = [0.0, 0.0, 0.0]
         for direction, i in AXIS.items():
             cmd = parsed.get(direction)
             if cmd is None:
-                v[i] = self.comply(F_list[i]) if reading.valid else 0.0
-            elif cmd.mode == "force" and not reading.valid:
-                v[i] = 0.0  # no force reading this tick: hold
+                v3[i] = self.comply(F_list[i]) if valid else 0.0
+            elif cmd.mode == "force" and not valid:
+                v3[i] = 0.0  # no force reading this tick: hold
             else:
-                v[i] = self.axis_speed(cmd, F_list[i])
-        if reading.valid:
-            v = self.cap_push(v, F)
+                v3[i] = self.axis_speed(cmd, F_list[i])
+        v: V3 = (v3[0], v3[1], v3[2])
+        if valid:
+            v = self._cap_push3(v, (fx, fy, fz))
         if held:
-            v = np.zeros(3)  # a reading held for confirmation: hold still until it is
-        verdict = self.guard.govern(v, self.p_cmd_T)
-        if verdict.stop:
+            v = (0.0, 0.0, 0.0)  # a reading held for confirmation: hold still until it is
+        v, _, stop = self.guard.govern3(v, self._p)
+        if stop:
             n = self.guard.backoff_direction(self.p_cmd_T)
             back = self.guard.backoff_distance_m()
             self.p_cmd_T = self.p_cmd_T + n * back
@@ -310,20 +337,20 @@ class Robot:
             self.stopped = "force_limit"
             raise SafetyStop(
                 "force_limit",
-                f"{verdict.stop}; backed off {back * 1e3:.2f} mm",
+                f"{stop}; backed off {back * 1e3:.2f} mm",
             )
-        v = verdict.v_T
-        p_new = self.p_cmd_T + v * dt
-        if any(not lo <= x <= hi for x, (lo, hi) in zip(p_new.tolist(), self._workspace)):
+        px, py, pz = self._p
+        p_new = (px + v[0] * dt, py + v[1] * dt, pz + v[2] * dt)
+        if any(not lo <= x <= hi for x, (lo, hi) in zip(p_new, self._workspace)):
             self.stopped = "workspace"
             raise SafetyStop(
                 "workspace",
-                f"commanded tool position {np.round(p_new * 1e3, 2).tolist()} mm in T"
+                f"commanded tool position {np.round(np.array(p_new) * 1e3, 2).tolist()} mm in T"
                 f" leaves the workspace {np.round(self.workspace_T * 1e3, 1).tolist()} mm",
             )
-        self.p_cmd_T = p_new
+        self._p = p_new
         self._move()
-        return RobotStatus(v, self.p_cmd_T.copy())
+        return RobotStatus(np.array(v), np.array(p_new))
 
     def _parse_commands(
         self, commands: Mapping[str, "AxisCommand | Mapping[str, Any]"]
@@ -366,5 +393,16 @@ class Robot:
         self._move()
 
     def _move(self) -> None:
-        X_TTool = make_pose(self.p_cmd_T, self._R_TTool)
-        self.library.move_tool(self.frames.tool_in_B(X_TTool))
+        """Command the library to the tool pose at :attr:`p_cmd_T` (nominal orientation), in B.
+
+        ``frames.tool_in_B(make_pose(p_cmd_T, R_TTool))`` with the fixed
+        rotation taken once and the position in plain floats.
+        """
+        px, py, pz = self._p
+        (a, b, c), (d, e, f), (g, h, i) = self._R_BT_rows
+        tx, ty, tz = self._p_BT
+        X_BTool = self._X_BTool0.copy()
+        X_BTool[0, 3] = a * px + b * py + c * pz + tx
+        X_BTool[1, 3] = d * px + e * py + f * pz + ty
+        X_BTool[2, 3] = g * px + h * py + i * pz + tz
+        self.library.move_tool(X_BTool)

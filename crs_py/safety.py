@@ -63,14 +63,26 @@ Vec = NDArray[np.float64]
 _SQRT3 = math.sqrt(3.0)
 
 
-def _norm(x: Vec) -> float:
-    """``float(np.linalg.norm(x))`` of a float vector, without its dispatch.
+#: A 3-vector as plain floats (the guard's per-tick state and arithmetic).
+V3 = tuple[float, float, float]
 
-    ``np.linalg.norm`` of a 1-D float array is ``sqrt(x.dot(x))``; the same
-    two operations give the same bits (the tick's numbers stay exactly those
-    of the general function) at a fifth of the cost.
-    """
-    return math.sqrt(x.dot(x))
+_ZERO3: V3 = (0.0, 0.0, 0.0)
+
+
+def _v3(x: "Vec | V3 | list[float]") -> V3:
+    """The first three components of a vector as plain floats."""
+    return (float(x[0]), float(x[1]), float(x[2]))
+
+
+def _len3(x: V3) -> float:
+    """|x| of a plain 3-vector."""
+    return math.sqrt(x[0] * x[0] + x[1] * x[1] + x[2] * x[2])
+
+
+def _dist3(a: V3, b: V3) -> float:
+    """|a - b| of two plain 3-vectors."""
+    dx, dy, dz = a[0] - b[0], a[1] - b[1], a[2] - b[2]
+    return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
 @dataclass(frozen=True)
@@ -160,18 +172,20 @@ class ForceGuard:
         self.sigma_n = 0.0
         self.stiffness_n_m = cfg.stiffness_prior_n_m
         self.peak_predicted_n = 0.0
-        self._F_ref: Vec = np.zeros(3)
+        # The per-tick state is plain floats (3-tuples): numpy costs 1-5 us an
+        # operation on 3-vectors, the same arithmetic on floats 0.1-0.5 us.
+        self._F_ref: V3 = _ZERO3
         self._f_ref = 0.0
         #: Commanded positions of the last ticks, newest last (before this tick's command).
-        self._p_hist: deque[Vec] = deque(maxlen=cfg.lag_ticks + 1)
+        self._p_hist: deque[V3] = deque(maxlen=cfg.lag_ticks + 1)
         #: The commanded position the reference reading reflects.
-        self._p_anchor: Vec | None = None
-        self._refused: list[Vec] = []
-        self._contact_hist: deque[tuple[Vec, Vec]] = deque(maxlen=8)
+        self._p_anchor: V3 | None = None
+        self._refused: list[V3] = []
+        self._contact_hist: deque[tuple[V3, V3]] = deque(maxlen=8)
         #: The force growth over the reference the last prediction allowed, N.
         self._growth_bound = 0.0
         #: The commanded position when the current contact was first seen.
-        self._contact_anchor: Vec | None = None
+        self._contact_anchor: V3 | None = None
 
     # ------------------------------------------------------------- noise, reset
 
@@ -186,7 +200,7 @@ class ForceGuard:
     @property
     def reference_force_T(self) -> Vec:
         """The last believed contact force in T, N (a copy)."""
-        return self._F_ref.copy()
+        return np.array(self._F_ref)
 
     def backoff_direction(self, p_cmd_T: Vec) -> Vec:
         """Unit direction to back off along on a stop (zeros: hold where it is).
@@ -195,11 +209,15 @@ class ForceGuard:
         a contact, not a spike); with none, back the way the tool came.
         """
         if self._f_ref > 0.0:
-            return self._F_ref / self._f_ref
+            f = self._f_ref
+            return np.array([c / f for c in self._F_ref])
         anchor = self._history_anchor()
-        came = np.zeros(3) if anchor is None else np.asarray(p_cmd_T, dtype=float) - anchor
-        moved = _norm(came)
-        return -came / moved if moved > 1e-9 else np.zeros(3)
+        if anchor is None:
+            return np.zeros(3)
+        p = _v3(p_cmd_T)
+        came = (p[0] - anchor[0], p[1] - anchor[1], p[2] - anchor[2])
+        moved = _len3(came)
+        return np.array([-c / moved for c in came]) if moved > 1e-9 else np.zeros(3)
 
     def backoff_distance_m(self) -> float:
         """How far to back off on a stop, m: enough to unload the believed force
@@ -232,7 +250,7 @@ class ForceGuard:
 
     # ------------------------------------------------------------- per tick
 
-    def _history_anchor(self) -> Vec | None:
+    def _history_anchor(self) -> V3 | None:
         """The commanded position ``lag_ticks`` ticks ago (the oldest kept), or None."""
         return self._p_hist[0] if self._p_hist else None
 
@@ -249,31 +267,35 @@ class ForceGuard:
         Returns:
             True for a believed reading; False for a dropout or a refused one.
         """
-        self._p_hist.append(np.array(p_cmd_T, dtype=float))
-        return valid and self._believe(np.asarray(F_T[:3], dtype=float), p_cmd_T)
+        return self.screen3(_v3(F_T), valid, _v3(p_cmd_T))
 
-    def _believe(self, F: Vec, p_cmd_T: Vec) -> bool:
+    def screen3(self, F: V3, valid: bool, p: V3) -> bool:
+        """:meth:`screen` with the force (N) and position (m) as plain 3-tuples of floats."""
+        self._p_hist.append(p)
+        return valid and self._believe(F, p)
+
+    def _believe(self, F: V3, p: V3) -> bool:
         cfg = self.config
         if self._p_anchor is None:
             # The first tick (or after a reset): the tare found the tool in free
             # space, so the reference is zero force where the tool is now.
-            self._F_ref = np.zeros(3)
+            self._F_ref = _ZERO3
             self._f_ref = 0.0
-            self._p_anchor = np.asarray(p_cmd_T, dtype=float).copy()
+            self._p_anchor = p
         # A change within the noise is believed at once. A larger one the
         # commanded motion can explain (within what the last prediction allowed)
         # is believed when the next reading agrees (a spike lasts one tick); one
         # it cannot explain, after ``confirm_ticks`` agreeing readings.
         small = 2.0 * (cfg.noise_z * self.sigma_n * _SQRT3) + cfg.jump_slack_n
-        jump = _norm(F - self._F_ref)
+        jump = _dist3(F, self._F_ref)
         if jump <= small:
             if self._refused:
                 self._refused.clear()
             self._accept(F)
             return True
-        moved = _norm(np.asarray(p_cmd_T) - self._p_anchor)
+        moved = _dist3(p, self._p_anchor)
         explained = jump <= max(self._growth_bound, self.stiffness_n_m * moved) + small
-        if self._refused and _norm(F - self._refused[-1]) > small:
+        if self._refused and _dist3(F, self._refused[-1]) > small:
             self._refused.clear()
         self._refused.append(F)
         if len(self._refused) >= (cfg.confirm_ticks - 1 if explained else cfg.confirm_ticks):
@@ -282,36 +304,36 @@ class ForceGuard:
             return True
         return False
 
-    def _accept(self, F: Vec) -> None:
+    def _accept(self, F: V3) -> None:
         """Take F as the reference force, measured at the oldest kept command."""
         anchor = self._p_hist[0] if self._p_hist else None
         self._growth_bound = 0.0
         level = max(self.contact_force_n, self.config.noise_z * self.sigma_n * _SQRT3)
         was_touching = self._f_ref > level
-        self._F_ref = F.copy()
-        self._f_ref = _norm(F)
-        self._p_anchor = anchor.copy() if anchor is not None else None
+        self._F_ref = F
+        self._f_ref = _len3(F)
+        self._p_anchor = anchor
         if self._f_ref <= level:
             self._contact_anchor = None
         elif not was_touching and self._p_hist:
             # The first reading in contact already shows the impact of the motion
             # committed before it: push is counted from where the tool is commanded now.
-            self._contact_anchor = self._p_hist[-1].copy()
+            self._contact_anchor = self._p_hist[-1]
         self._measure_stiffness(F, anchor)
 
-    def _measure_stiffness(self, F: Vec, p: Vec | None) -> None:
+    def _measure_stiffness(self, F: V3, p: V3 | None) -> None:
         """Raise the stiffness when the force climbed faster than assumed on the way in."""
         if p is None or self._f_ref <= self.contact_force_n:
             if self._contact_hist:
                 self._contact_hist.clear()
             return
-        self._contact_hist.append((p.copy(), F.copy()))
+        self._contact_hist.append((p, F))
         if len(self._contact_hist) < self._contact_hist.maxlen:  # type: ignore[operator]
             return
         p0, F0 = self._contact_hist[0]
-        n = F / self._f_ref
-        into = -float((p - p0) @ n)
-        rise = self._f_ref - _norm(F0)
+        f = self._f_ref
+        into = -((p[0] - p0[0]) * F[0] + (p[1] - p0[1]) * F[1] + (p[2] - p0[2]) * F[2]) / f
+        rise = f - _len3(F0)
         if into > 2e-5 and rise > 4.0 * self.noise_band_n + self.config.jump_slack_n:
             k = min(rise / into, self.config.stiffness_max_n_m)
             if k > self.stiffness_n_m:
@@ -324,45 +346,61 @@ class ForceGuard:
             v_T: The velocity the Robot wants, m/s in T.
             p_cmd_T: The commanded position before this tick, m in T.
         """
+        v, predicted, stop = self.govern3(_v3(v_T), _v3(p_cmd_T))
+        return GuardVerdict(np.array(v), predicted, stop)
+
+    def govern3(self, v: V3, p: V3) -> tuple[V3, float, str]:
+        """:meth:`govern` on plain 3-tuples: the velocity (m/s), the predicted force (N), why it stops."""
         cfg = self.config
         k, b = self.stiffness_n_m, cfg.impact_n_s_m
-        v = np.asarray(v_T, dtype=float)
-        p = np.asarray(p_cmd_T, dtype=float)
-        anchor = self._p_anchor if self._p_anchor is not None else p
-        c = p - anchor  # committed since the reference reading
-        u = v * self.dt_s  # this tick's step
+        dt = self.dt_s
+        vx, vy, vz = v
+        px, py, pz = p
+        ax, ay, az = self._p_anchor if self._p_anchor is not None else p
+        cx, cy, cz = px - ax, py - ay, pz - az  # committed since the reference reading
+        ux, uy, uz = vx * dt, vy * dt, vz * dt  # this tick's step
         band = cfg.noise_z * self.sigma_n * _SQRT3  # noise_band_n
         base = self._f_ref + band
         in_contact = self._f_ref > max(self.contact_force_n, band)
         if in_contact:
-            n = self._F_ref / self._f_ref  # away from the obstacle
-            c_n, u_n = float(c @ n), float(u @ n)
-            c_t, u_t = c - c_n * n, u - u_n * n
+            f = self._f_ref
+            nx, ny, nz = self._F_ref[0] / f, self._F_ref[1] / f, self._F_ref[2] / f  # away from the obstacle
+            c_n = cx * nx + cy * ny + cz * nz
+            u_n = ux * nx + uy * ny + uz * nz
+            ctx, cty, ctz = cx - c_n * nx, cy - c_n * ny, cz - c_n * nz
+            utx, uty, utz = ux - u_n * nx, uy - u_n * ny, uz - u_n * nz
             if self._contact_anchor is not None:
-                c_n = max(c_n, float((p - self._contact_anchor) @ n))
+                qx, qy, qz = self._contact_anchor
+                c_n = max(c_n, (px - qx) * nx + (py - qy) * ny + (pz - qz) * nz)
             # Into the touched obstacle: its stiffness over the displacement.
             # Speeding up into it adds an impact as well (the arm is stopped rigidly).
-            push = k * max(0.0, -(c_n + u_n)) + b * max(0.0, -u_n / self.dt_s)
+            push = k * max(0.0, -(c_n + u_n)) + b * max(0.0, -u_n / dt)
             held = k * max(0.0, -c_n)
             normal_ok = base + push <= self.guard_n or (u_n > 0.0 and base <= self.guard_n)
             if not normal_ok or (push > held and base + push > self.guard_n):
-                predicted = base + push + k * _norm(c_t + u_t)
-                return GuardVerdict(
-                    np.zeros(3), predicted,
+                sx, sy, sz = ctx + utx, cty + uty, ctz + utz
+                predicted = base + push + k * math.sqrt(sx * sx + sy * sy + sz * sz)
+                return (
+                    _ZERO3, predicted,
                     f"predicted |F| {predicted:.1f} N > {self.guard_n:.1f} N "
                     f"({cfg.guard_fraction:g} x the {self.force_limit_n:g} N limit;"
                     f" measured {self._f_ref:.1f} N, stiffness {k:.3g} N/m)",
                 )
             budget = self.guard_n - base - push
-            v_n = u_n / self.dt_s * n
-            v_t = v - v_n
+            w = u_n / dt
+            vnx, vny, vnz = w * nx, w * ny, w * nz
+            vtx, vty, vtz = vx - vnx, vy - vny, vz - vnz
         else:
-            c_t, u_t, v_n, v_t = c, u, np.zeros(3), v
+            ctx, cty, ctz, utx, uty, utz = cx, cy, cz, ux, uy, uz
+            vnx = vny = vnz = 0.0
+            vtx, vty, vtz = vx, vy, vz
             budget = self.guard_n - base
         # Sideways (or anywhere, in free space) an obstacle may be met: its
         # stiffness over the blind and new displacement plus the impact of the
         # speed, k (|c_t| + s |u_t|) + b s |v_t| <= budget (triangle bound).
-        ct, ut, vt = _norm(c_t), _norm(u_t), _norm(v_t)
+        ct = math.sqrt(ctx * ctx + cty * cty + ctz * ctz)
+        ut = math.sqrt(utx * utx + uty * uty + utz * utz)
+        vt = math.sqrt(vtx * vtx + vty * vty + vtz * vtz)
         # The impact coefficient was measured with the arm's lag in it: only
         # motion committed beyond the lag window (blind ticks) adds stiffness.
         ct = max(0.0, ct - cfg.lag_ticks * ut)
@@ -371,6 +409,7 @@ class ForceGuard:
         s = 1.0 if need <= room else (max(0.0, room) / need if need > 0.0 else 0.0)
         s = min(1.0, s)
         predicted = self.guard_n - budget + k * ct + s * need
-        self.peak_predicted_n = max(self.peak_predicted_n, predicted)
+        if predicted > self.peak_predicted_n:
+            self.peak_predicted_n = predicted
         self._growth_bound = predicted - base
-        return GuardVerdict(v_n + s * v_t, predicted)
+        return (vnx + s * vtx, vny + s * vty, vnz + s * vtz), predicted, ""
