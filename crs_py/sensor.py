@@ -132,7 +132,8 @@ class Sensor:
         self._ranges: dict[str, tuple[float, float]] = {}
         #: ``_ranges`` parsed once for the per-tick loop: (key, axis, is_force, lo, hi).
         self._slots: tuple[tuple[str, int, bool, float, float], ...] = ()
-        self._last_F: NDArray[np.float64] = np.zeros(6)
+        #: The last valid wrench in T (plain floats), repeated on a dropout.
+        self._last_F: list[float] = [0.0] * 6
         self._bias_S: NDArray[np.float64] = np.zeros(6)
         #: The last tare, or None before any.
         self.tare_result: Tare | None = None
@@ -142,6 +143,9 @@ class Sensor:
         # The same fixed quantities as plain floats, for the per-tick path.
         self._X_ToolS = np.array(library.X_ToolS, dtype=float)
         self._p_ToolS = tuple(float(v) for v in self._X_ToolS[:3, 3])
+        #: S's axes are the tool's (R_ToolS exactly the identity): the rotations
+        #: of S are those of the tool, no product needed.
+        self._S_aligned = bool((self._X_ToolS[:3, :3] == np.eye(3)).all())
         self._mg_B = tuple(float(library.tool_mass_kg * v) for v in library.gravity_B)
         self._p_SCom = tuple(float(v) for v in self._p_SCom_S)
 
@@ -211,16 +215,24 @@ class Sensor:
         f_S = lib.tool_mass_kg * (R_SB @ lib.gravity_B)
         return np.concatenate([f_S, cross3(self._p_SCom_S, f_S)])
 
-    def _wrench_T(self, w_S: list[float], X_BTool: NDArray[np.float64],
-                  X_TTool: NDArray[np.float64]) -> list[float]:
+    def _wrench_T(self, w_S: list[float], rows_BTool: list[list[float]],
+                  rows_TTool: list[list[float]]) -> list[float]:
         """A raw wrench (about S, S's axes) less the tool's weight, about the tool origin in T's axes.
 
         The same as :meth:`gravity_wrench_S`, :func:`~crs_py.frames.rotate_wrench`
         and :func:`~crs_py.frames.shift_wrench` in turn, in plain floats.
+
+        Args:
+            w_S: The raw wrench less the bias, N and N m.
+            rows_BTool: ``X_BTool`` as nested lists (``tolist()``).
+            rows_TTool: ``X_TTool`` as nested lists.
         """
         # R_BS and R_TS: the rotations of S (the tool's, times the fixed R_ToolS).
-        b = (X_BTool @ self._X_ToolS).tolist()
-        t = (X_TTool @ self._X_ToolS).tolist()
+        if self._S_aligned:
+            b, t = rows_BTool, rows_TTool
+        else:
+            b = (np.array(rows_BTool) @ self._X_ToolS).tolist()
+            t = (np.array(rows_TTool) @ self._X_ToolS).tolist()
         gx, gy, gz = self._mg_B
         # The weight in S: R_SB (m g_B), and its moment about S.
         fx = b[0][0] * gx + b[1][0] * gy + b[2][0] * gz
@@ -238,7 +250,7 @@ class Sensor:
         Tz = t[2][0] * ux + t[2][1] * uy + t[2][2] * uz
         # About the tool origin: tau_Tool = tau_S - p_STool x f, p_STool = -R_TTool p_ToolS.
         sx, sy, sz = self._p_ToolS
-        r = X_TTool.tolist()
+        r = rows_TTool
         px = -(r[0][0] * sx + r[0][1] * sy + r[0][2] * sz)
         py = -(r[1][0] * sx + r[1][1] * sy + r[1][2] * sz)
         pz = -(r[2][0] * sx + r[2][1] * sy + r[2][2] * sz)
@@ -256,11 +268,12 @@ class Sensor:
         """
         lib = self._lib
         X_BTool = lib.read_tool_pose()
-        if not np.isfinite(X_BTool).all():
+        rows_B = X_BTool.tolist()
+        if not all(map(math.isfinite, rows_B[0] + rows_B[1] + rows_B[2] + rows_B[3])):
             raise SensorFault("tool pose reading is not finite")
         self._frames.update(X_BTool)
-        X_TTool = self._frames.X_TTool
-        p = X_TTool[:3, 3].copy()
+        rows_T = self._frames.X_TTool.tolist()
+        p_list = [rows_T[0][3], rows_T[1][3], rows_T[2][3]]
         raw = lib.read_wrench()
         valid = raw is not None
         if raw is None:
@@ -270,19 +283,17 @@ class Sensor:
                     f"force/torque sensor gave no reading for {self._dropouts} ticks"
                     f" (max_dropout_ticks={self._max_dropouts})"
                 )
-            F_T = self._last_F.copy()
-            F_list = F_T.tolist()
+            F_list = self._last_F
         else:
             w = np.asarray(raw, dtype=float).tolist()
             if not all(map(math.isfinite, w)):
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
             bias = self._bias_S.tolist()
-            F_list = self._wrench_T([a - b for a, b in zip(w, bias)], X_BTool, X_TTool)
-            F_T = np.array(F_list)
-            self._last_F = np.array(F_list)
+            F_list = self._wrench_T([a - b for a, b in zip(w, bias)], rows_B, rows_T)
+            self._last_F = F_list
+        F_T = np.array(F_list)
         qual: dict[str, str] = {}
-        p_list = p.tolist()
         for key, i, is_force, lo, hi in self._slots:
             if is_force and not valid:
                 qual[key] = self._last_q.get(key, quantise(F_list[i], lo, hi))
@@ -290,4 +301,4 @@ class Sensor:
             qual[key] = quantise(F_list[i] if is_force else p_list[i], lo, hi)
         if valid:
             self._last_q = dict(qual)
-        return SensorReading(lib.time_s, p, F_T, valid, qual)
+        return SensorReading(lib.time_s, np.array(p_list), F_T, valid, qual)
