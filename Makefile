@@ -22,6 +22,9 @@ $(BIN)/crs: pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/pip install -q --upgrade pip
 	$(BIN)/pip install -q -e '.[dev]'
+	# Byte-compile the package once: with PYTHONDONTWRITEBYTECODE set, every crs
+	# process would otherwise compile it again (0.1-0.3 s of each start).
+	$(BIN)/python -m compileall -q crs_py sim/crs_sim
 	touch $(BIN)/crs
 
 demo: setup
