@@ -78,6 +78,27 @@ def _pose_tuple(X: Mat) -> PoseTuple:
     return ((r[0][3], r[1][3], r[2][3]), (*r[0][:3], *r[1][:3], *r[2][:3]))
 
 
+def _rows(X: Mat) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+    """The rotation (9 floats, row by row) and the position (m) of a 4x4 pose."""
+    r = X.tolist()
+    return (*r[0][:3], *r[1][:3], *r[2][:3]), (r[0][3], r[1][3], r[2][3])
+
+
+def _compose(
+    a: tuple[float, ...] | list[float], pa: tuple[float, float, float] | list[float],
+    b: tuple[float, ...], pb: tuple[float, float, float],
+) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+    """``X_A X_B`` of two rigid poses given as (rotation rows, position): plain floats."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8 = a
+    b0, b1, b2, b3, b4, b5, b6, b7, b8 = b
+    x, y, z = pb
+    return ((a0 * b0 + a1 * b3 + a2 * b6, a0 * b1 + a1 * b4 + a2 * b7, a0 * b2 + a1 * b5 + a2 * b8,
+             a3 * b0 + a4 * b3 + a5 * b6, a3 * b1 + a4 * b4 + a5 * b7, a3 * b2 + a4 * b5 + a5 * b8,
+             a6 * b0 + a7 * b3 + a8 * b6, a6 * b1 + a7 * b4 + a8 * b7, a6 * b2 + a7 * b5 + a8 * b8),
+            (a0 * x + a1 * y + a2 * z + pa[0], a3 * x + a4 * y + a5 * z + pa[1],
+             a6 * x + a7 * y + a8 * z + pa[2]))
+
+
 def pose_error(target: PoseTuple, current: PoseTuple) -> tuple[float, float, float, float, float, float]:
     """The 6-vector from ``current`` to ``target``: position difference (m) and rotation (rad).
 
@@ -354,9 +375,15 @@ class PyBulletRobot(RobotLibrary):
         # Contact wrench (fx, fy, fz, tx, ty, tz) summed over the last period's steps.
         self._w_sum = [0.0] * 6
         self._n = 0
+        # The same fixed transforms as plain floats (rotation rows, position).
+        self._BW = _rows(self._X_BW)
+        self._FT = _rows(world.X_FlangeTool)
+        self._FS = _rows(self._X_FlangeS)
+        self._p_FCom = tuple(float(v) for v in self._p_FCom_h[:3])
         # The one read of the arm per tick (see _sense), and the time it was read at.
         self._sensed_at = -1.0
-        self._X_WF = np.eye(4)
+        self._F_WF: tuple[tuple[float, ...], tuple[float, float, float]] = ((1.0, 0.0, 0.0, 0.0, 1.0, 0.0,
+                                                                            0.0, 0.0, 1.0), (0.0, 0.0, 0.0))
         self._draw()
 
     # ------------------------------------------------------------- properties
@@ -406,26 +433,30 @@ class PyBulletRobot(RobotLibrary):
         self._drop_u = rng.random()
         self._pose_eps = rng.standard_normal(3).tolist()
 
-    def _sense(self) -> Mat:
-        """The flange pose ``X_WF``, read from the simulated arm once per tick.
+    def _sense(self) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+        """The flange pose ``X_WF`` (rotation rows, position in m), read from the simulated arm once per tick.
 
-        The pose reading and the wrench model of one tick share this read;
-        the world's time says whether the arm moved since.
+        The pose reading and the wrench model of one tick share this read
+        (:meth:`World.flange_pose_W <crs_sim.world.World.flange_pose_W>` as
+        plain floats); the world's time says whether the arm moved since.
         """
-        t = self.world.time_s
+        world = self.world
+        t = world.time_s
         if t != self._sensed_at:
-            self._X_WF = self.world.flange_pose_W()
+            ls = p.getLinkState(world.arm, FLANGE_LINK, computeForwardKinematics=True,
+                                physicsClientId=world.client)
+            self._F_WF = (p.getMatrixFromQuaternion(ls[5]), ls[4])
             self._sensed_at = t
-        return self._X_WF
+        return self._F_WF
 
     def read_tool_pose(self) -> Mat:
-        """Encoder forward kinematics plus pose noise: ``X_BTool``."""
-        X_BTool = self._X_BW @ self._sense() @ self.world.X_FlangeTool
+        """Encoder forward kinematics plus pose noise: ``X_BTool`` (``X_BW X_WF X_FlangeTool``)."""
+        r, pos = self._sense()
+        R_WT, p_WT = _compose(r, pos, *self._FT)
+        (r0, r1, r2, r3, r4, r5, r6, r7, r8), (x, y, z) = _compose(*self._BW, R_WT, p_WT)
         s, e = self._pose_noise_m, self._pose_eps
-        X_BTool[0, 3] += s * e[0]
-        X_BTool[1, 3] += s * e[1]
-        X_BTool[2, 3] += s * e[2]
-        return X_BTool
+        return np.array([[r0, r1, r2, x + s * e[0]], [r3, r4, r5, y + s * e[1]],
+                         [r6, r7, r8, z + s * e[2]], [0.0, 0.0, 0.0, 1.0]])
 
     def _true_wrench(self) -> list[float]:
         """:meth:`true_wrench_S` as six plain floats."""
@@ -434,10 +465,14 @@ class PyBulletRobot(RobotLibrary):
             fx, fy, fz, tx, ty, tz = (v / n for v in self._w_sum)
         else:
             fx, fy, fz, tx, ty, tz = self.world.last_wrench_W
-        X_WF = self._sense()
-        # Sensor frame S and the shaft's centre of mass, from the flange pose.
-        (r0, r1, r2, sx), (r3, r4, r5, sy), (r6, r7, r8, sz) = (X_WF @ self._X_FlangeS)[:3].tolist()
-        cx, cy, cz = (X_WF @ self._p_FCom_h)[:3].tolist()
+        r, pos = self._sense()
+        # The shaft's centre of mass and the sensor frame S, from the flange pose.
+        r0, r1, r2, r3, r4, r5, r6, r7, r8 = r  # now R_WF, for the centre of mass
+        qx, qy, qz = self._p_FCom
+        cx = r0 * qx + r1 * qy + r2 * qz + pos[0]
+        cy = r3 * qx + r4 * qy + r5 * qz + pos[1]
+        cz = r6 * qx + r7 * qy + r8 * qz + pos[2]
+        (r0, r1, r2, r3, r4, r5, r6, r7, r8), (sx, sy, sz) = _compose(r, pos, *self._FS)
         gx, gy, gz = self._g_W
         # tau about S = tau_W - p_WS x f_W + (p_WCom - p_WS) x g
         dx, dy, dz = cx - sx, cy - sy, cz - sz
