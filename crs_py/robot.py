@@ -72,6 +72,7 @@ from crs_py.errors import ParameterError, SafetyStop
 from crs_py.frames import AXIS, TaskFrames, make_pose
 from crs_py.interfaces import AxisCommand, RobotLibrary, SensorReading
 from crs_py.safety import V3, ForceGuard, GuardConfig
+from crs_py.scenario import STOP_FRACTION
 
 Mat = NDArray[np.float64]
 
@@ -120,7 +121,7 @@ class Robot:
         frames: TaskFrames,
         *,
         force_limit_n: float,
-        stop_fraction: float = 0.8,
+        stop_fraction: float = STOP_FRACTION,
         admittance_m_s_n: float = 5e-4,
         compliance_m_s_n: float = 1.0e-3,
         compliance_deadband_n: float = 1.0,

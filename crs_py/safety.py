@@ -57,6 +57,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError
+from crs_py.scenario import NOISE_Z, STOP_FRACTION
 
 Vec = NDArray[np.float64]
 
@@ -107,12 +108,12 @@ class GuardConfig:
         backoff_stiffness_n_m: The softest contact the back-off unloads, N/m.
     """
 
-    guard_fraction: float = 0.8
+    guard_fraction: float = STOP_FRACTION
     stiffness_prior_n_m: float = 2.5e5
     stiffness_max_n_m: float = 1.0e6
     impact_n_s_m: float = 1500.0
     lag_ticks: int = 2
-    noise_z: float = 3.0
+    noise_z: float = NOISE_Z
     confirm_ticks: int = 4
     jump_slack_n: float = 1.0
     backoff_m: float = 0.1e-3
