@@ -21,8 +21,8 @@ reason are the same and the end poses are within ``--tol-mm`` (default
 
 Usage::
 
-    .venv/bin/python benchmarks/trace_digest.py --dir /tmp/after [--seeds 0,3]
-        [--compare /tmp/before] [--tol-mm 0.05] [--json]
+    .venv/bin/python benchmarks/trace_digest.py --dir out/traces-after [--seeds 0,3]
+        [--compare out/traces-before] [--tol-mm 0.05] [--json]
 
 Exit status 0 when every compared trace is identical or passes the tolerance
 (or nothing was compared), 1 when one fails, 2 for bad input.
