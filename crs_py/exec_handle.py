@@ -40,15 +40,12 @@ from typing import Any, NamedTuple
 
 from crs_py.errors import CrsError, InputError, ParameterError, PrologError, SkillError
 from crs_py.session import Session, skill_error_message
-from crs_py.trace import PhaseInfo
+from crs_py.trace import PRIM_STATES, STATE_PAIRS, PhaseInfo
 
-#: Primitive states by their code in the state codes of ``crs_exec_step/3``:
-#: the product state ``[F,P]`` has the code ``4*F + P``.
-PRIM_STATES = ("msl", "m", "s", "l")
+# PRIM_STATES (crs_py.trace) is in the order of the state codes of
+# ``crs_exec_step/3``: the product state ``[F,P]`` has the code ``4*F + P``.
 #: The text of every product state code, e.g. ``STATE_TEXTS[9] == "[s,m]"``.
 STATE_TEXTS = tuple(f"[{f},{p}]" for f in PRIM_STATES for p in PRIM_STATES)
-#: The state ``(F, P)`` of each text of :data:`STATE_TEXTS`, e.g. ``STATE_PAIRS["[s,m]"] == ("s", "m")``.
-STATE_PAIRS = {f"[{f},{p}]": (f, p) for f in PRIM_STATES for p in PRIM_STATES}
 
 _DIR_CODES = {"d1": 0, "d2": 1, "d3": 2}
 _QUAL_CODES = {"less": 0, "suit": 1, "more": 2}

@@ -41,13 +41,13 @@ from crs_py.errors import (
     SensorFault,
     UnreachablePoseError,
 )
-from crs_py.exec_handle import STATE_PAIRS, DirCommand, ExecHandle, TickInfo
+from crs_py.exec_handle import DirCommand, ExecHandle, TickInfo
 from crs_py.frames import DIRECTIONS
 from crs_py.outcome import Outcome
 from crs_py.interfaces import SensorReading
 from crs_py.sensor import Tare
 from crs_py.session import Session
-from crs_py.trace import Observer, RunResult, Step, TickRecord
+from crs_py.trace import STATE_PAIRS, Observer, RunResult, Step, TickRecord
 
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
     from crs_py.rig import Cell
