@@ -437,15 +437,13 @@ class PyBulletRobot(RobotLibrary):
         """The flange pose ``X_WF`` (rotation rows, position in m), read from the simulated arm once per tick.
 
         The pose reading and the wrench model of one tick share this read
-        (:meth:`World.flange_pose_W <crs_sim.world.World.flange_pose_W>` as
-        plain floats); the world's time says whether the arm moved since.
+        (:meth:`World.flange_rows_W <crs_sim.world.World.flange_rows_W>`);
+        the world's time says whether the arm moved since.
         """
         world = self.world
         t = world.time_s
         if t != self._sensed_at:
-            ls = p.getLinkState(world.arm, FLANGE_LINK, computeForwardKinematics=True,
-                                physicsClientId=world.client)
-            self._F_WF = (p.getMatrixFromQuaternion(ls[5]), ls[4])
+            self._F_WF = world.flange_rows_W()
             self._sensed_at = t
         return self._F_WF
 

@@ -382,10 +382,15 @@ class World:
             tz += rx * gy - ry * gx
         return fx, fy, fz, tx, ty, tz
 
-    def flange_pose_W(self) -> Mat:
-        """The flange (link6) pose from the arm's joint state, ``X_WF``."""
+    def flange_rows_W(self) -> tuple[tuple[float, ...], tuple[float, float, float]]:
+        """The flange (link6) pose from the arm's joint state, ``X_WF``, as plain floats:
+        its rotation (9 floats, row by row) and its position (m)."""
         ls = p.getLinkState(self.arm, FLANGE_LINK, computeForwardKinematics=True, physicsClientId=self.client)
-        (x, y, z), r = ls[4], p.getMatrixFromQuaternion(ls[5])
+        return p.getMatrixFromQuaternion(ls[5]), ls[4]
+
+    def flange_pose_W(self) -> Mat:
+        """The flange (link6) pose from the arm's joint state, ``X_WF`` (4x4)."""
+        r, (x, y, z) = self.flange_rows_W()
         return np.array([[r[0], r[1], r[2], x], [r[3], r[4], r[5], y], [r[6], r[7], r[8], z],
                          [0.0, 0.0, 0.0, 1.0]])
 
