@@ -49,4 +49,4 @@ lint: setup
 	$(BIN)/python -m mypy crs_py sim/crs_sim
 
 clean:
-	rm -rf $(VENV) build *.egg-info
+	rm -rf $(VENV) build *.egg-info prolog/*.qlf examples/*.qlf

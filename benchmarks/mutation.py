@@ -47,7 +47,7 @@ REPO = Path(__file__).resolve().parents[1]
 COPIED = ("crs_py", "sim", "prolog", "tests", "benchmarks", "examples", "docs",
           "README.md", "pyproject.toml", "Makefile")
 IGNORED = shutil.ignore_patterns("__pycache__", "*.pyc", ".hypothesis", ".pytest_cache",
-                                 ".mypy_cache", "*.egg-info", "out")
+                                 ".mypy_cache", "*.egg-info", "out", "*.qlf")
 
 
 @dataclass(frozen=True)

@@ -59,7 +59,13 @@ class FinalFrameObserver:
     same part poses) and the run's knowledge-base facts (the same parts, also
     when the run's skill files changed a part parameter), restores the
     snapshot and renders that.
+
+    Attributes:
+        renders: True: the run's world needs its visual meshes
+            (:func:`crs_py.trace.observer_renders`).
     """
+
+    renders = True
 
     def __init__(self, recorder: Any, scenario: Scenario) -> None:
         self.recorder = recorder

@@ -186,7 +186,7 @@ def bench_sim(scenario: Scenario | None = None, ticks: int = 2000) -> dict[str, 
     scenario = scenario if scenario is not None else Scenario()
     n = scenario.steps_per_tick
     results: dict[str, Rate] = {}
-    cell = Cell(scenario)
+    cell = Cell(scenario, visuals=False)
     try:
         client = cell.world.client
         # Free: the shaft moves in the air above the surface.
@@ -292,8 +292,11 @@ class _TickClock:
     maybe only in one phase). ``parts`` are accumulators (s) read at every
     call, to split the timed ticks into parts. It raises :class:`_Enough`
     after ``target`` timed ticks, or, with ``stop_when_left``, at the first
-    unselected tick after selected ones (the phase is over).
+    unselected tick after selected ones (the phase is over). It takes no
+    pictures (``renders``: the worlds are built without visual meshes).
     """
+
+    renders = False
 
     def __init__(self, target: int, select: Callable[["TickRecord"], bool],
                  parts: dict[str, list[float]] | None = None, stop_when_left: bool = False,
@@ -619,7 +622,7 @@ def bench_crs(
             # As run_task: the knowledge base takes the scenario's part
             # parameters and the cell is built from its facts.
             facts = part_facts(run_scenario, session)
-            cell = Cell(run_scenario, kb=facts)
+            cell = Cell(run_scenario, kb=facts, visuals=False)
             try:
                 cell.sensor = cast(Any, _Timed(cell.sensor, "read", accs["sensor"], now))
                 # The Robot process: the force guard's screening of the

@@ -111,7 +111,13 @@ class LiveView:
         stream: Where to write (a text stream; ``crs run`` gives stderr).
         live: Redraw one screen in place (a terminal) instead of plain lines.
         clock: Wall clock, s (monotonic; a parameter for tests).
+
+    Attributes:
+        renders: False: it shows text, never a picture of the world
+            (:func:`crs_py.trace.observer_renders`).
     """
+
+    renders = False
 
     def __init__(self, title: str, tree: Mapping[str, Any] | None, stream: IO[str], *,
                  live: bool, clock: Callable[[], float] = time.monotonic) -> None:
@@ -357,20 +363,33 @@ class LiveView:
             self.redraws += 1
 
 
+class _Chain:
+    """Observers called in turn; it renders when one of them does."""
+
+    def __init__(self, observers: Sequence[Callable[["WorldView", "TickRecord"], None]]) -> None:
+        from crs_py.trace import observer_renders
+
+        self.observers = tuple(observers)
+        self.renders = any(observer_renders(o) for o in self.observers)
+
+    def __call__(self, world: "WorldView", tick: "TickRecord") -> None:
+        for observer in self.observers:
+            observer(world, tick)
+
+
 def combine(observers: Sequence[Callable[["WorldView", "TickRecord"], None] | None]
             ) -> Callable[["WorldView", "TickRecord"], None] | None:
-    """One observer calling each of ``observers`` (None ones left out) in order."""
+    """One observer calling each of ``observers`` (None ones left out) in order.
+
+    It has ``renders`` (:func:`crs_py.trace.observer_renders`) when one of
+    them renders.
+    """
     live = [o for o in observers if o is not None]
     if not live:
         return None
     if len(live) == 1:
         return live[0]
-
-    def both(world: "WorldView", tick: "TickRecord") -> None:
-        for observer in live:
-            observer(world, tick)
-
-    return both
+    return _Chain(live)
 
 
 def view_for(args: Any, scenario: Any, stdout: IO[str] | None = None,

@@ -918,6 +918,7 @@ class PrologEngine:
         reload: bool = True,
         safe: bool = False,
         time_limit_s: float = 0.0,
+        packaged: bool = False,
     ) -> None:
         """Load (or reload) a Prolog file; any error or warning undoes the load.
 
@@ -938,6 +939,13 @@ class PrologEngine:
                 ``safe_load`` must be loaded); ``False`` consults it as
                 SWI-Prolog does (trusted code).
             time_limit_s: Wall-clock seconds the load may take (0: none).
+            packaged: A file of this package (the skill language and
+                base, the safe loader, the REPL's predicates): loaded once
+                per process, from SWI-Prolog's quick-load files (``.qlf``,
+                compiled clauses) beside the sources when they are up to
+                date, writing them there when the folder is writable
+                (``crs_bridge:load/4``). Implies ``reload=False``, and not
+                ``safe``.
 
         Raises:
             SkillFileError: The file is missing, something in it was refused
@@ -954,8 +962,9 @@ class PrologEngine:
             with _python_sigint_kept():
                 result = self.call(
                     "crs_bridge", "consult_checked",
-                    [file, module, "true" if reload else "not_loaded",
-                     "safe" if safe else "trusted", float(time_limit_s)], 1,
+                    [file, module, "true" if reload and not packaged else "not_loaded",
+                     "library" if packaged else "safe" if safe else "trusted",
+                     float(time_limit_s)], 1,
                 )
         finally:
             self._consulting = False

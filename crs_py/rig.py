@@ -97,6 +97,8 @@ class Cell(Rig):
         kb: The knowledge base's part facts (:func:`crs_py.kb.part_facts`);
             read from a Session of its own when not given (pass them when a
             Session is open).
+        visuals: Load the arm's visual meshes, which pictures of the run
+            need (``World(visuals=...)``); False builds the cell faster.
 
     Attributes:
         world: The simulated world (ground truth).
@@ -113,22 +115,31 @@ class Cell(Rig):
         gui: bool = False,
         start_p_TTool_T: tuple[float, float, float] | None = None,
         kb: PartFacts | None = None,
+        visuals: bool = True,
     ) -> None:
-        from crs_sim.pybullet_robot import PyBulletRobot
+        from crs_sim.pybullet_robot import ArmKinematics, PyBulletRobot
         from crs_sim.world import World
 
         if kb is None:
             from crs_py.kb import part_facts
 
             kb = part_facts(scenario)
-        self.world: World = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T, kb=kb)
+        # One kinematics client places the arm and then serves the robot library.
+        kin = ArmKinematics()
         try:
-            library = PyBulletRobot(self.world)
+            self.world: World = World(scenario, gui=gui, start_p_TTool_T=start_p_TTool_T, kb=kb,
+                                      visuals=visuals, kinematics=kin)
+        except BaseException:
+            kin.close()
+            raise
+        try:
+            library = PyBulletRobot(self.world, kinematics=kin)
             # The Sensor and the Robot work in K: T with the directions' senses.
             frames = TaskFrames(self.world.X_WB.copy(), self.world.X_WK.copy())
             super().__init__(library, frames, force_limit_n=scenario.force_limit_n,
                              on_close=self.world.close)
         except BaseException:
+            kin.close()
             self.world.close()
             raise
         self.library: PyBulletRobot = library

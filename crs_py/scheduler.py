@@ -47,7 +47,7 @@ from crs_py.outcome import Outcome
 from crs_py.interfaces import SensorReading
 from crs_py.sensor import Tare
 from crs_py.session import Session
-from crs_py.trace import STATE_PAIRS, Observer, RunResult, Step, TickRecord
+from crs_py.trace import STATE_PAIRS, Observer, RunResult, Step, TickRecord, observer_renders
 
 if TYPE_CHECKING:  # crs_sim is imported lazily by run_task
     from crs_py.rig import Cell
@@ -572,7 +572,8 @@ def run_task(
         session.reduce(task)  # an unknown or malformed task: bad input, nothing built
     kb = part_facts(scenario, session)
     scenario.check_force_ranges(task_force_ranges(session, task))  # before the world is built
-    cell = Cell(scenario, gui=gui, kb=kb)
+    # The arm's visual meshes only when something will look at the world.
+    cell = Cell(scenario, gui=gui, kb=kb, visuals=gui or observer_renders(observer))
     try:
         result = Scheduler(
             session, cell, variant=variant, config=config, trace=trace, observer=observer

@@ -19,7 +19,7 @@ from crs_py.errors import ParameterError, SafetyStop, SensorFault, UnreachablePo
 from crs_py.outcome import Outcome
 from crs_py.scenario import Scenario
 from crs_py.interfaces import SensorReading
-from crs_py.trace import Observer, RunResult, Step, TickRecord
+from crs_py.trace import Observer, RunResult, Step, TickRecord, observer_renders
 from crs_py.rig import Cell
 
 
@@ -61,7 +61,7 @@ class _Run:
     def __init__(
         self, scenario: Scenario, trace: bool, observer: Observer | None, gui: bool, time_limit_s: float
     ) -> None:
-        self.cell = Cell(scenario, gui=gui)
+        self.cell = Cell(scenario, gui=gui, visuals=gui or observer_renders(observer))
         self.trace_on = trace
         self.observer = observer
         self.time_limit_s = time_limit_s

@@ -215,7 +215,7 @@ class Session:
         try:
             if library is not False:
                 path = library_dir() / LIBRARY_FILE if library is True else Path(library)
-                self._engine.consult(path, track=False, reload=False)
+                self._engine.consult(path, track=False, reload=False, packaged=library is True)
                 self._engine.once(
                     f"( current_predicate({api_module}:kb_reset/0)"
                     f" -> {api_module}:kb_reset ; true )"
@@ -288,7 +288,7 @@ class Session:
         if not self._safe_ready:
             self._engine.consult(
                 _packaged_dir() / SAFE_LOADER_FILE, module="crs_bridge",
-                track=False, reload=False,
+                track=False, reload=False, packaged=True,
             )
             self._safe_ready = True
 
@@ -302,7 +302,8 @@ class Session:
         Raises:
             SkillFileError: The file is missing or has an error or warning.
         """
-        self._engine.consult(library_dir() / name, module="user", track=False, reload=False)
+        self._engine.consult(library_dir() / name, module="user", track=False, reload=False,
+                             packaged=True)
 
     def toplevel(self, line_editing: bool = True) -> None:
         """Run SWI-Prolog's toplevel on the terminal until end of file.

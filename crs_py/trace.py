@@ -128,6 +128,16 @@ Observer = Callable[[WorldView, TickRecord], None]
 """Called every control tick with the world (ground truth) and the tick's record."""
 
 
+def observer_renders(observer: Observer | None) -> bool:
+    """Whether ``observer`` takes pictures of the world, so the world needs its visual meshes.
+
+    An observer says so with a ``renders`` attribute (the live view and the
+    bench's timers have ``renders = False``); one without it is taken to
+    render, the safe side: a world built without visuals renders nothing.
+    """
+    return observer is not None and bool(getattr(observer, "renders", True))
+
+
 @dataclass
 class Step:
     """One executed process (control skill) of a run, for the timeline.

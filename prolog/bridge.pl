@@ -44,14 +44,15 @@ the interactive toplevel (toplevel/1).
 %   meanwhile as [Kind, File, Line, Column, Text] lists. Mode `trusted`
 %   consults File as SWI-Prolog does; `safe` reads it as data first
 %   (safe_load:safe_load_file/3) and loads it only when nothing in it is
-%   refused. The load stops with an error message after Limit seconds
+%   refused; `library` is a file of the package, loaded once with its
+%   quick-load files (load/4). The load stops with an error message after Limit seconds
 %   (0: no limit) or on Ctrl-C, naming the file and line it was at. An
 %   exception thrown by the load itself is collected as an error.
 consult_checked(File, Module, If, Mode, Limit, Messages) :-
     must_be(atom, File),
     must_be(atom, Module),
     must_be(oneof([true, not_loaded]), If),
-    must_be(oneof([safe, trusted]), Mode),
+    must_be(oneof([safe, trusted, library]), Mode),
     must_be(number, Limit),
     retractall(collected(_, _, _, _, _)),
     setup_call_cleanup(
@@ -100,6 +101,14 @@ digits(Text) :-
 %   `true`) is loaded from a stream opened on it: SWI-Prolog 9.0 loads a
 %   file by name with signals blocked (sig_atomic/1), so neither the time
 %   limit nor Ctrl-C could stop a looping directive.
+%
+%   A `library` file (and every file of ours it loads) is loaded by its
+%   name without the `.pl`, with the flag `qcompile` at `auto`: SWI-Prolog
+%   then loads File.qlf (compiled clauses, about twice as fast as the
+%   source) when it is newer than File.pl and made by a compatible
+%   version, and otherwise compiles the source and writes File.qlf beside
+%   it, atomically, when that folder is writable. SWI-Prolog's own library
+%   is never written (the flag leaves its home directory alone).
 load(trusted, File, Module, If) :-
     (   If == true
     ->  setup_call_cleanup(
@@ -108,6 +117,16 @@ load(trusted, File, Module, If) :-
             close(In))
     ;   load_files(Module:File, [if(If)])
     ).
+load(library, File, Module, _If) :-
+    (   file_name_extension(Base, pl, File)
+    ->  true
+    ;   Base = File
+    ),
+    current_prolog_flag(qcompile, Old),
+    setup_call_cleanup(
+        set_prolog_flag(qcompile, auto),
+        load_files(Module:Base, [if(not_loaded)]),
+        set_prolog_flag(qcompile, Old)).
 load(safe, File, Module, _If) :-
     safe_load:safe_load_file(File, Module, Refusals),
     forall(member([K, F, L, C, T], Refusals),
@@ -162,6 +181,12 @@ record_message(Kind, Term, File) :-
 %
 %   While consult_checked/6 loads a file, collect every error and warning
 %   message with its location; fails otherwise, so Prolog prints as usual.
+%   A message about a quick-load file (`qlf(_)`, for instance one that is
+%   out of date in a folder we cannot write, so the source is compiled
+%   instead) is dropped: the load itself is unaffected.
+user:message_hook(qlf(_), _, _) :-
+    collecting(_),
+    !.
 user:message_hook(Term, Kind, Lines) :-
     collecting(File),
     memberchk(Kind, [error, warning]),

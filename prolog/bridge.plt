@@ -7,6 +7,19 @@ temp_file_with(Text, File) :-
     write(Out, Text),
     close(Out).
 
+%   tmp_module(-Dir, -File) is det.
+%
+%   A fresh directory holding the module file File (bridge_plt_lib.pl).
+
+tmp_module(Dir, File) :-
+    tmp_file(bridge_plt, Dir),
+    make_directory(Dir),
+    directory_file_path(Dir, 'bridge_plt_lib.pl', File),
+    setup_call_cleanup(
+        open(File, write, Out),
+        format(Out, ":- module(bridge_plt_lib, [answer/1]).~nanswer(42).~n", []),
+        close(Out)).
+
 :- begin_tests(bridge).
 
 test(once_text_binds_named_variables) :-
@@ -65,7 +78,19 @@ test(strip_location_only_a_location) :-
     assertion(T3 == "Refused: x").
 
 test(consult_checked_checks_the_mode,
-     [throws(error(type_error(oneof([safe, trusted]), careless), _))]) :-
+     [throws(error(type_error(oneof([safe, trusted, library]), careless), _))]) :-
     consult_checked('x.pl', user, true, careless, 5, _).
+
+test(library_mode_writes_and_uses_the_quick_load_file,
+     [ setup(tmp_module(Dir, File)),
+       cleanup(delete_directory_and_contents(Dir))
+     ]) :-
+    consult_checked(File, user, not_loaded, library, 5, Msgs),
+    assertion(Msgs == []),
+    assertion(bridge_plt_lib:answer(42)),
+    directory_file_path(Dir, 'bridge_plt_lib.qlf', Qlf),
+    assertion(exists_file(Qlf)),
+    current_prolog_flag(qcompile, Flag),
+    assertion(Flag == false).
 
 :- end_tests(bridge).

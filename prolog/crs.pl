@@ -57,7 +57,6 @@ view.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
-:- use_module(library(http/json)).
 :- use_module(fsa).
 :- use_module(product).
 :- use_module(skill_lang).

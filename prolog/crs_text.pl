@@ -31,7 +31,7 @@ text only through this module.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
-:- use_module(library(http/json)).
+:- autoload(library(http/json), [atom_json_term/3, json_write_dict/3]).
 :- use_module(fsa, [primitive/3]).
 :- use_module(skill_lang, [skill_rule/4]).
 

@@ -74,7 +74,7 @@ docs/verification.md writes both down.
 :- use_module(library(pairs)).
 :- use_module(library(option)).
 :- use_module(library(ordsets)).
-:- use_module(library(http/json)).
+:- autoload(library(http/json), [json_write_dict/3]).
 :- use_module(fsa).
 :- use_module(product).
 :- use_module(skill_lang).

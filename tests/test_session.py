@@ -9,6 +9,10 @@ from ``crs_py.prolog``.
 
 from __future__ import annotations
 
+import os
+import shutil
+import subprocess
+import sys
 import textwrap
 from pathlib import Path
 from typing import Iterator
@@ -106,6 +110,42 @@ def test_library_dir_override_must_hold_crs_pl(
     monkeypatch.setenv("CRS_PROLOG_DIR", str(tmp_path))
     with pytest.raises(CrsError, match="no crs.pl"):
         library_dir()
+
+
+_PROBE_CHILD = """
+from crs_py.session import Session
+with Session() as s:
+    print(s.call("knowledge_base", "crs_qlf_probe", [], 1)[0])
+"""
+
+
+def test_quick_load_files_are_written_and_never_used_stale(tmp_path: Path) -> None:
+    """The library's .qlf files: written beside the sources at the first load,
+    used when up to date, and never when a source is newer (a real child
+    process each time: the library loads once per process)."""
+    lib = tmp_path / "prolog"
+    shutil.copytree(library_dir(), lib, ignore=shutil.ignore_patterns("*.qlf"))
+    source = lib / "knowledge_base.pl"
+    original = source.read_text()
+    source.write_text(original + "crs_qlf_probe(1).\n")
+    env = {**os.environ, "CRS_PROLOG_DIR": str(lib)}
+
+    def probe() -> str:
+        out = subprocess.run([sys.executable, "-c", _PROBE_CHILD], capture_output=True, text=True,
+                             env=env, timeout=120, cwd=tmp_path)
+        assert out.returncode == 0, out.stderr
+        assert out.stderr == ""  # no message about the quick-load files
+        return out.stdout.strip()
+
+    assert probe() == "1"
+    qlf = lib / "knowledge_base.qlf"
+    assert qlf.is_file() and (lib / "crs.qlf").is_file() and (lib / "fsa.qlf").is_file()
+    assert probe() == "1"  # now from the quick-load files
+    source.write_text(original + "crs_qlf_probe(2).\n")
+    earlier = source.stat().st_mtime - 10.0
+    os.utime(qlf, (earlier, earlier))  # the .qlf is older than its source
+    assert probe() == "2"  # the newer source, not the stale .qlf
+    assert qlf.stat().st_mtime >= source.stat().st_mtime  # and the .qlf was written again
 
 
 def test_fsa_json_is_decoded(session: Session) -> None:

@@ -334,6 +334,9 @@ class PyBulletRobot(RobotLibrary):
         differential_ik: Solve each tick by :meth:`ArmKinematics.track` (the
             default); False runs the full solver every tick (slower; kept to
             compare the two).
+        kinematics: The kinematics solver to use, for instance the one the
+            world was placed with (``World(kinematics=...)``); it is closed
+            with this library. By default a new one.
 
     Attributes:
         differential_ik: See above (may be changed between ticks).
@@ -342,11 +345,11 @@ class PyBulletRobot(RobotLibrary):
     """
 
     def __init__(self, world: World, *, max_joint_step_rad: float = 0.05,
-                 differential_ik: bool = True) -> None:
+                 differential_ik: bool = True, kinematics: ArmKinematics | None = None) -> None:
         self.world = world
         sc = world.scenario
         self._dt = world.steps_per_tick * world.dt_s
-        self._kin = ArmKinematics()
+        self._kin = ArmKinematics() if kinematics is None else kinematics
         self._q_cmd = list(world.q_start)
         self._pose_cmd = self._kin.pose(self._q_cmd)
         self._q_prev = list(world.q_start)

@@ -175,6 +175,17 @@ def with_inset(main: np.ndarray, inset: np.ndarray, label: str = "close-up") -> 
     return np.asarray(image)
 
 
+def _check_visuals(world: Any) -> None:
+    """Refuse a world built with ``visuals=False``: its arm would not show.
+
+    Raises:
+        SimError: It was.
+    """
+    if getattr(world, "visuals", True) is False:
+        raise SimError("this world was built without its visual meshes (visuals=False), so a picture"
+                       " of it would miss the arm; build it with visuals=True to take pictures")
+
+
 def render_final(world: Any, size: tuple[int, int], camera: "Camera | None" = None) -> np.ndarray:
     """The framed picture of ``world`` now, cut away, with a close-up of the hole inset.
 
@@ -182,7 +193,11 @@ def render_final(world: Any, size: tuple[int, int], camera: "Camera | None" = No
         world: A :class:`crs_sim.world.World`.
         size: Picture (width, height), pixels; the inset is 3/8 of it.
         camera: Main camera (the default when None).
+
+    Raises:
+        SimError: The world was built without its visual meshes.
     """
+    _check_visuals(world)
     cutaway_world(world)
     main = render_rgb(world.client, world.X_WT, size, camera)
     inset_size = (max(8, size[0] * 3 // 8), max(6, size[1] * 3 // 8))
@@ -301,7 +316,11 @@ class FrameRecorder:
         """Take a picture now (also used for the final frame), cut away and annotated.
 
         With a tick record, the frame shows its simulated time and process.
+
+        Raises:
+            SimError: The world was built without its visual meshes.
         """
+        _check_visuals(world)
         if hasattr(world, "block"):
             cutaway_world(world)
         rgb = render_rgb(world.client, world.X_WT, self.size, self.camera)

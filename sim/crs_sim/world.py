@@ -28,7 +28,7 @@ import tempfile
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import pybullet as p
@@ -49,6 +49,9 @@ from crs_py.scenario import Scenario
 from crs_sim.display import display_available
 from crs_sim.parts import PartSpecs, approach_point_T, block_boxes, part_specs
 from crs_sim.placement import CLEARANCE_M, PathPose, Placement, choose_base, task_poses
+
+if TYPE_CHECKING:
+    from crs_sim.pybullet_robot import ArmKinematics
 
 Mat = NDArray[np.float64]
 
@@ -142,6 +145,16 @@ class World:
         kb: The knowledge base's part facts for this scenario, plain data
             (:data:`crs_py.interfaces.PartFacts`, built by the runtime with
             :func:`crs_py.kb.part_facts`); the simulator never starts Prolog.
+        visuals: Load the arm's visual meshes. They are needed to render a
+            picture (:mod:`crs_sim.render`) or to show the GUI (``gui=True``
+            loads them whatever this says); without them the world builds
+            about 0.1 s faster and simulates exactly the same (visual shapes
+            take no part in the physics).
+        kinematics: The kinematics solver the arm's placement is chosen
+            with (:class:`~crs_sim.pybullet_robot.ArmKinematics`; its
+            caller keeps it open for the robot library, one PyBullet
+            client instead of two); by default a private one, closed
+            once the arm is placed.
 
     Attributes:
         client: PyBullet client id.
@@ -165,9 +178,13 @@ class World:
         start_p_TTool_T: tuple[float, float, float] | None = None,
         *,
         kb: PartFacts,
+        visuals: bool = True,
+        kinematics: "ArmKinematics | None" = None,
     ) -> None:
         self.scenario = scenario
         self.kb = kb
+        #: Whether the arm has its visual meshes (pictures need them).
+        self.visuals = bool(visuals or gui)
         self.spec = part_specs(kb)
         # A Scenario is validated when built: physics_hz is a whole multiple of control_hz.
         self.steps_per_tick = scenario.steps_per_tick
@@ -202,7 +219,7 @@ class World:
         self.X_FlangeTool = make_pose((0.0, 0.0, self.spec.shaft_length_m), rpy_to_matrix(math.pi, 0.0, 0.0))
         self.start_p_TTool_T = start_p_TTool_T or approach_point_T(kb)
         try:
-            self.placement = self._place_arm()
+            self.placement = self._place_arm(kinematics)
         except BaseException:
             self.close()
             raise
@@ -260,7 +277,8 @@ class World:
         try:
             with os.fdopen(fd, "w") as f:
                 f.write(arm_with_shaft_urdf(self.spec))
-            arm = p.loadURDF(path, pos, orn, useFixedBase=True, physicsClientId=cid)
+            flags = 0 if self.visuals else p.URDF_IGNORE_VISUAL_SHAPES
+            arm = p.loadURDF(path, pos, orn, useFixedBase=True, flags=flags, physicsClientId=cid)
         finally:
             os.unlink(path)
         if p.getNumJoints(arm, physicsClientId=cid) != SHAFT_LINK + 1:
@@ -290,8 +308,11 @@ class World:
         tol = [float(v) * 1e-3 for v in self.scenario.pos_error_mm]
         return task_poses(self.X_WT, points, tol[:2])
 
-    def _place_arm(self) -> Placement:
+    def _place_arm(self, kinematics: "ArmKinematics | None") -> Placement:
         """Choose the arm base for this fixture and move the arm there (nothing is simulated yet).
+
+        Args:
+            kinematics: The solver to use (kept open), or None for a private one.
 
         Raises:
             UnreachableTaskError: A landmark pose is out of reach from every
@@ -299,11 +320,12 @@ class World:
         """
         from crs_sim.pybullet_robot import ArmKinematics
 
-        kin = ArmKinematics()
+        kin = ArmKinematics() if kinematics is None else kinematics
         try:
             placement = choose_base(kin, self.X_WT, self.task_poses(), self.X_FlangeTool, self._clearance)
         finally:
-            kin.close()
+            if kinematics is None:
+                kin.close()
         pos, orn = pose_to_pq(placement.X_WB)
         p.resetBasePositionAndOrientation(self.arm, pos, orn, physicsClientId=self.client)
         return placement
