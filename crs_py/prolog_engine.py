@@ -347,8 +347,13 @@ class PrologEngine:
             "   stream_property(Err, alias(user_error)),"
             "   set_prolog_IO(In, Out, Err),"
             "   prompt(_, ''),"
-            f"   atom_string(F, {_quote_string(str(_bridge_path()))}),"
-            "   load_files(F, [silent(true)])"
+            # By its name without .pl and the flag qcompile at auto, as the
+            # library (crs_bridge:load/4): from bridge.qlf when up to date.
+            f"   atom_string(F, {_quote_string(str(_bridge_path().with_suffix('')))}),"
+            "   current_prolog_flag(qcompile, Q),"
+            "   setup_call_cleanup(set_prolog_flag(qcompile, auto),"
+            "                      load_files(F, [silent(true)]),"
+            "                      set_prolog_flag(qcompile, Q))"
             " )"
         ).encode()
         chars_to_term = _fn("PL_chars_to_term", [ctypes.c_char_p, _term], _cint)

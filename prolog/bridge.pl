@@ -21,7 +21,7 @@ the halt hook that keeps an embedded Prolog from ending the process, and
 the interactive toplevel (toplevel/1).
 */
 
-:- use_module(library(time)).
+:- autoload(library(time), [alarm/4, remove_alarm/1]).
 :- use_module(library(error)).
 :- use_module(library(lists)).
 

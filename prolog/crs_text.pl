@@ -31,7 +31,7 @@ text only through this module.
 :- use_module(library(lists)).
 :- use_module(library(apply)).
 :- use_module(library(pairs)).
-:- autoload(library(http/json), [atom_json_term/3, json_write_dict/3]).
+:- autoload(library(http/json), [atom_json_term/3]).
 :- use_module(fsa, [primitive/3]).
 :- use_module(skill_lang, [skill_rule/4]).
 
@@ -116,11 +116,131 @@ json_text_term(S, JSON) :-
 
 %!  json_text(+Term, -Json) is det.
 %
-%   Json (an atom) is Term (dicts, lists, atoms, numbers) written as JSON
-%   on one line.
+%   Json (an atom) is Term written as JSON on one line, with no spaces:
+%   a dict is an object (keys in the standard order of terms), a list an
+%   array, `true`, `false` and `null` are literals, any other atom and a
+%   string are strings, a number is a number: the JSON json_write_dict/3
+%   writes (without its spaces), by a writer of its own, because
+%   library(http/json) takes 0.05-0.1 s to load, longer than everything
+%   else `crs run` asks Prolog to load (json_text_term/2 still autoloads
+%   it, to read JSON).
+%
+%   @error type_error(json_term, X) for a compound that is no dict or list
+%   @error domain_error(json_number, X) for an infinite or NaN float
 
 json_text(Term, Json) :-
-    with_output_to(atom(Json), json_write_dict(current_output, Term, [width(0)])).
+    with_output_to(atom(Json), json_write(Term)).
+
+%!  json_write(+Term) is det.
+%
+%   Write Term as JSON to current output (json_text/2).
+
+json_write(Var) :-
+    var(Var),
+    !,
+    instantiation_error(Var).
+json_write(Dict) :-
+    is_dict(Dict),
+    !,
+    dict_pairs(Dict, _, Pairs),
+    put_char('{'),
+    json_members(Pairs),
+    put_char('}').
+json_write(List) :-
+    is_list(List),
+    !,
+    put_char('['),
+    json_elements(List),
+    put_char(']').
+json_write(Literal) :-
+    json_literal(Literal),
+    !,
+    write(Literal).
+json_write(Int) :-
+    integer(Int),
+    !,
+    write(Int).
+json_write(Float) :-
+    float(Float),
+    !,
+    (   float_class(Float, Class),
+        memberchk(Class, [nan, infinite])
+    ->  domain_error(json_number, Float)
+    ;   write(Float)
+    ).
+json_write(Text) :-
+    (   atom(Text)
+    ;   string(Text)
+    ),
+    !,
+    json_string(Text).
+json_write(Term) :-
+    type_error(json_term, Term).
+
+%!  json_literal(?Atom) is nondet.
+%
+%   Atom is written as itself in JSON.
+
+json_literal(true).
+json_literal(false).
+json_literal(null).
+
+%!  json_members(+Pairs) is det.
+%
+%   The Key-Value pairs of an object, comma separated.
+
+json_members([]).
+json_members([K-V|Pairs]) :-
+    json_string(K),
+    put_char(':'),
+    json_write(V),
+    (   Pairs == []
+    ->  true
+    ;   put_char(','),
+        json_members(Pairs)
+    ).
+
+%!  json_elements(+List) is det.
+%
+%   The elements of an array, comma separated.
+
+json_elements([]).
+json_elements([X|Xs]) :-
+    json_write(X),
+    (   Xs == []
+    ->  true
+    ;   put_char(','),
+        json_elements(Xs)
+    ).
+
+%!  json_string(+Text) is det.
+%
+%   Text (atom, string or number) as a JSON string, escaped.
+
+json_string(Text) :-
+    atom_codes(Text, Codes),
+    put_char('"'),
+    maplist(json_char, Codes),
+    put_char('"').
+
+%!  json_char(+Code) is det.
+%
+%   One character of a JSON string: `"` and `\` escaped, a control
+%   character as `\b \f \n \r \t` or `\u00XX`.
+
+json_char(0'") :- !, write('\\"').
+json_char(0'\\) :- !, write('\\\\').
+json_char(0'\n) :- !, write('\\n').
+json_char(0'\r) :- !, write('\\r').
+json_char(0'\t) :- !, write('\\t').
+json_char(0'\b) :- !, write('\\b').
+json_char(0'\f) :- !, write('\\f').
+json_char(C) :-
+    C < 0x20,
+    !,
+    format('\\u~|~`0t~16r~4+', [C]).
+json_char(C) :-
+    put_code(C).
 
 %!  to_atom(+Text, -Atom) is det.
 %

@@ -1,4 +1,5 @@
 :- use_module(crs_text).
+:- use_module(library(http/json), [json_write_dict/3]).
 :- use_module(skill_base).
 
 :- begin_tests(crs_text).
@@ -30,6 +31,26 @@ test(json_roundtrip) :-
     assertion(\+ sub_atom(J, _, _, _, '\n')),
     json_text_term(J, T),
     assertion(T == json([a=[1, x, @(null)], b=json([c= @(true)])])).
+
+test(json_text_escapes_and_orders) :-
+    json_text(_{b: 'q"uo\\te', a: "t\tn\nc\u0001", c: [], d: -1.5e-7, e: 12345678901234567890},
+              J),
+    assertion(J == '{"a":"t\\tn\\nc\\u0001","b":"q\\"uo\\\\te","c":[],"d":-1.5e-7,"e":12345678901234567890}').
+
+test(json_text_reads_back_as_json_write_dict_writes,
+     [forall(member(X, [_{a: [1, "x", null], b: _{c: false}}, ["é ü", 3.25, 'Atom'], "\u0002"]))]) :-
+    json_text(X, J),
+    with_output_to(atom(K), json_write_dict(current_output, X, [width(0)])),
+    json_text_term(J, TJ),
+    json_text_term(K, TK),
+    assertion(TJ == TK).
+
+test(json_text_refuses_a_compound, [error(type_error(json_term, f(x)))]) :-
+    json_text([f(x)], _).
+
+test(json_text_refuses_infinity, [error(domain_error(json_number, _))]) :-
+    X is inf,
+    json_text(X, _).
 
 test(to_atom, [forall(member(X, [abc, "abc"]))]) :-
     to_atom(X, A),
