@@ -148,6 +148,19 @@ def shift_wrench(F: Vec, p_PQ: Vec) -> NDArray[np.float64]:
     return np.concatenate([f, tau])
 
 
+def compose_rows(a: Sequence[float], b: Sequence[float]) -> list[float]:
+    """``X_A X_B`` of two rigid poses given as their top three rows (12 plain floats each,
+    row by row: rotation then position in m), as the same 12 floats."""
+    a0, a1, a2, a3, a4, a5, a6, a7, a8, a9, a10, a11 = a
+    b0, b1, b2, b3, b4, b5, b6, b7, b8, b9, b10, b11 = b
+    return [a0 * b0 + a1 * b4 + a2 * b8, a0 * b1 + a1 * b5 + a2 * b9, a0 * b2 + a1 * b6 + a2 * b10,
+            a0 * b3 + a1 * b7 + a2 * b11 + a3,
+            a4 * b0 + a5 * b4 + a6 * b8, a4 * b1 + a5 * b5 + a6 * b9, a4 * b2 + a5 * b6 + a6 * b10,
+            a4 * b3 + a5 * b7 + a6 * b11 + a7,
+            a8 * b0 + a9 * b4 + a10 * b8, a8 * b1 + a9 * b5 + a10 * b9, a8 * b2 + a9 * b6 + a10 * b10,
+            a8 * b3 + a9 * b7 + a10 * b11 + a11]
+
+
 def _read_only(X: Mat) -> Mat:
     """A float copy of ``X`` that cannot be written in place."""
     out = np.array(X, dtype=float)
@@ -184,7 +197,25 @@ class TaskFrames:
         self._X_WT = _read_only(X_WT)
         self._X_BT = _read_only(inverse(self._X_WB) @ self._X_WT)
         self._X_TB = _read_only(inverse(self._X_BT))
-        self.X_BTool: Mat = np.eye(4) if X_BTool is None else np.array(X_BTool, dtype=float)
+        # X_TB as 12 plain floats, for update_rows.
+        self._TB: list[float] = self._X_TB[:3].ravel().tolist()
+        self._X_BTool: Mat = np.eye(4) if X_BTool is None else np.array(X_BTool, dtype=float)
+        # The last reading as 12 floats (update_rows), made an array only when asked for.
+        self._rows_BTool: Sequence[float] | None = None
+
+    @property
+    def X_BTool(self) -> Mat:
+        """The last known tool pose in the base frame."""
+        rows = self._rows_BTool
+        if rows is not None:
+            self._X_BTool = np.array([rows[0:4], rows[4:8], rows[8:12], [0.0, 0.0, 0.0, 1.0]])
+            self._rows_BTool = None
+        return self._X_BTool
+
+    @X_BTool.setter
+    def X_BTool(self, X_BTool: Mat) -> None:
+        self._X_BTool = np.array(X_BTool, dtype=float)
+        self._rows_BTool = None
 
     @property
     def X_WB(self) -> Mat:
@@ -213,7 +244,16 @@ class TaskFrames:
 
     def update(self, X_BTool: Mat) -> None:
         """Record a new tool pose reading (the robot moved)."""
-        self.X_BTool = np.array(X_BTool, dtype=float)
+        self.X_BTool = X_BTool
+
+    def update_rows(self, rows_BTool: Sequence[float]) -> list[float]:
+        """:meth:`update` with the reading as ``X_BTool``'s top three rows (12 plain floats).
+
+        Returns:
+            ``X_TTool`` (:attr:`X_TTool`) as the same 12 floats.
+        """
+        self._rows_BTool = rows_BTool
+        return compose_rows(self._TB, rows_BTool)
 
     def tool_in_T(self, X_BTool: Mat) -> Mat:
         """A tool pose in B re-expressed in T."""

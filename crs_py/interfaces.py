@@ -23,7 +23,7 @@ from __future__ import annotations
 import enum
 import math
 from abc import ABC, abstractmethod
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -116,11 +116,21 @@ class SensorReading:
     F_Tool_T: NDArray[np.float64]
     valid: bool = True
     qualitative: dict[str, str] = field(default_factory=dict)
+    #: ``F_Tool_T`` as six plain floats when the Sensor made them (the
+    #: per-tick path reads these: numpy costs 1-5 us an operation on
+    #: 6-vectors); None: take them from ``F_Tool_T``.
+    F_floats: tuple[float, ...] | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def F_Tool_T_floats(self) -> tuple[float, ...]:
+        """``F_Tool_T`` as six plain floats (N, N m)."""
+        F = self.F_floats
+        return F if F is not None else tuple(self.F_Tool_T.tolist())
 
     @property
     def force_magnitude_n(self) -> float:
         """Magnitude of the contact force, N."""
-        fx, fy, fz = self.F_Tool_T[:3].tolist()
+        fx, fy, fz = self.F_Tool_T_floats[:3]
         return math.sqrt(fx * fx + fy * fy + fz * fz)
 
 class RobotLibrary(ABC):
@@ -173,6 +183,22 @@ class RobotLibrary(ABC):
             the tool's weight) about S's origin in S's axes (N, N m).
         """
 
+    def read_tick(self) -> tuple[list[float], list[float] | None]:
+        """This tick's two readings as plain floats, for the per-tick path.
+
+        Returns:
+            ``X_BTool`` (:meth:`read_tool_pose`) as its top three rows, 12
+            floats row by row (rotation and position in m), and the wrench
+            (:meth:`read_wrench`, 6 floats) or None on a dropout. This
+            default converts the two; a backend overrides it to skip numpy.
+        """
+        import numpy as np
+
+        X = self.read_tool_pose()
+        w = self.read_wrench()
+        rows: list[float] = np.asarray(X, dtype=float)[:3].ravel().tolist()
+        return rows, None if w is None else np.asarray(w, dtype=float).tolist()
+
     @abstractmethod
     def move_tool(self, X_BTool: Mat) -> None:
         """Command the tool pose for the next control period.
@@ -181,6 +207,20 @@ class RobotLibrary(ABC):
             UnreachablePoseError: Inverse kinematics has no solution close
                 enough to the pose.
         """
+
+    def move_tool_rows(self, rows_BTool: Sequence[float]) -> None:
+        """:meth:`move_tool` with ``X_BTool`` as its top three rows, 12 plain floats row by row.
+
+        The per-tick path; this default makes the matrix, a backend
+        overrides it to skip numpy.
+
+        Raises:
+            UnreachablePoseError: As :meth:`move_tool`.
+        """
+        import numpy as np
+
+        r = list(rows_BTool)
+        self.move_tool(np.array([r[0:4], r[4:8], r[8:12], [0.0, 0.0, 0.0, 1.0]]))
 
     @abstractmethod
     def advance(self) -> None:

@@ -160,6 +160,8 @@ class Robot:
         # its rotation R_BT R_TTool once, its position R_BT p + p_BT per tick in floats.
         X_BT = frames.X_BT
         self._X_BTool0 = make_pose((0.0, 0.0, 0.0), X_BT[:3, :3] @ self._R_TTool)
+        #: Its rotation as 9 plain floats, row by row (the tool's commanded orientation in B).
+        self._R_BTool0: list[float] = self._X_BTool0[:3, :3].ravel().tolist()
         self._R_BT_rows = tuple(tuple(float(v) for v in row) for row in X_BT[:3, :3].tolist())
         self._p_BT = (float(X_BT[0, 3]), float(X_BT[1, 3]), float(X_BT[2, 3]))
         self.contact_speed = float(contact_speed_m_s)
@@ -208,7 +210,7 @@ class Robot:
         """
         if self._screened is not None and reading is self._screened[1]:
             return reading
-        fx, fy, fz, _, _, _ = reading.F_Tool_T.tolist()
+        fx, fy, fz, _, _, _ = reading.F_Tool_T_floats
         ok = self.guard.screen3((fx, fy, fz), reading.valid, self._p)
         out = reading if ok == reading.valid else dataclasses.replace(reading, valid=False)
         self._screened = (reading, out)
@@ -312,7 +314,7 @@ class Robot:
         self._screened = None
         held, self._held = self._held, False
         # Plain floats on this path: numpy costs 1-5 us an operation on 3-vectors.
-        fx, fy, fz, _, _, _ = reading.F_Tool_T.tolist()
+        fx, fy, fz, _, _, _ = reading.F_Tool_T_floats
         F_list = [fx, fy, fz]
         dt = self.library.dt_s
         valid = reading.valid
@@ -403,8 +405,7 @@ class Robot:
         px, py, pz = self._p
         (a, b, c), (d, e, f), (g, h, i) = self._R_BT_rows
         tx, ty, tz = self._p_BT
-        X_BTool = self._X_BTool0.copy()
-        X_BTool[0, 3] = a * px + b * py + c * pz + tx
-        X_BTool[1, 3] = d * px + e * py + f * pz + ty
-        X_BTool[2, 3] = g * px + h * py + i * pz + tz
-        self.library.move_tool(X_BTool)
+        r = self._R_BTool0
+        self.library.move_tool_rows([r[0], r[1], r[2], a * px + b * py + c * pz + tx,
+                                     r[3], r[4], r[5], d * px + e * py + f * pz + ty,
+                                     r[6], r[7], r[8], g * px + h * py + i * pz + tz])

@@ -26,7 +26,7 @@ dropouts :class:`~crs_py.errors.SensorFault` is raised.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -135,6 +135,7 @@ class Sensor:
         #: The last valid wrench in T (plain floats), repeated on a dropout.
         self._last_F: list[float] = [0.0] * 6
         self._bias_S: NDArray[np.float64] = np.zeros(6)
+        self._bias: list[float] = [0.0] * 6  # the same, plain floats
         #: The last tare, or None before any.
         self.tare_result: Tare | None = None
         self._last_q: dict[str, str] = {}
@@ -204,6 +205,7 @@ class Sensor:
         mad = median_rows(np.abs(data[:, :3] - bias[:3]))
         result = Tare(bias, float(np.max(mad) * _MAD_TO_SIGMA), len(rows))
         self._bias_S = bias
+        self._bias = bias.tolist()
         self.tare_result = result
         return result
 
@@ -215,8 +217,7 @@ class Sensor:
         f_S = lib.tool_mass_kg * (R_SB @ lib.gravity_B)
         return np.concatenate([f_S, cross3(self._p_SCom_S, f_S)])
 
-    def _wrench_T(self, w_S: list[float], rows_BTool: list[list[float]],
-                  rows_TTool: list[list[float]]) -> list[float]:
+    def _wrench_T(self, w_S: list[float], b: Sequence[float], t: Sequence[float]) -> list[float]:
         """A raw wrench (about S, S's axes) less the tool's weight, about the tool origin in T's axes.
 
         The same as :meth:`gravity_wrench_S`, :func:`~crs_py.frames.rotate_wrench`
@@ -224,37 +225,42 @@ class Sensor:
 
         Args:
             w_S: The raw wrench less the bias, N and N m.
-            rows_BTool: ``X_BTool`` as nested lists (``tolist()``).
-            rows_TTool: ``X_TTool`` as nested lists.
+            b: ``X_BTool``'s top three rows, 12 floats row by row.
+            t: ``X_TTool``'s, the same way.
         """
+        rows_TTool = t
         # R_BS and R_TS: the rotations of S (the tool's, times the fixed R_ToolS).
-        if self._S_aligned:
-            b, t = rows_BTool, rows_TTool
-        else:
-            b = (np.array(rows_BTool) @ self._X_ToolS).tolist()
-            t = (np.array(rows_TTool) @ self._X_ToolS).tolist()
+        if not self._S_aligned:
+            b = self._times_R_ToolS(b)
+            t = self._times_R_ToolS(t)
         gx, gy, gz = self._mg_B
         # The weight in S: R_SB (m g_B), and its moment about S.
-        fx = b[0][0] * gx + b[1][0] * gy + b[2][0] * gz
-        fy = b[0][1] * gx + b[1][1] * gy + b[2][1] * gz
-        fz = b[0][2] * gx + b[1][2] * gy + b[2][2] * gz
+        fx = b[0] * gx + b[4] * gy + b[8] * gz
+        fy = b[1] * gx + b[5] * gy + b[9] * gz
+        fz = b[2] * gx + b[6] * gy + b[10] * gz
         cx, cy, cz = self._p_SCom
         fx, fy, fz, ux, uy, uz = (w_S[0] - fx, w_S[1] - fy, w_S[2] - fz, w_S[3] - (cy * fz - cz * fy),
                                   w_S[4] - (cz * fx - cx * fz), w_S[5] - (cx * fy - cy * fx))
         # Into T's axes.
-        Fx = t[0][0] * fx + t[0][1] * fy + t[0][2] * fz
-        Fy = t[1][0] * fx + t[1][1] * fy + t[1][2] * fz
-        Fz = t[2][0] * fx + t[2][1] * fy + t[2][2] * fz
-        Tx = t[0][0] * ux + t[0][1] * uy + t[0][2] * uz
-        Ty = t[1][0] * ux + t[1][1] * uy + t[1][2] * uz
-        Tz = t[2][0] * ux + t[2][1] * uy + t[2][2] * uz
+        Fx = t[0] * fx + t[1] * fy + t[2] * fz
+        Fy = t[4] * fx + t[5] * fy + t[6] * fz
+        Fz = t[8] * fx + t[9] * fy + t[10] * fz
+        Tx = t[0] * ux + t[1] * uy + t[2] * uz
+        Ty = t[4] * ux + t[5] * uy + t[6] * uz
+        Tz = t[8] * ux + t[9] * uy + t[10] * uz
         # About the tool origin: tau_Tool = tau_S - p_STool x f, p_STool = -R_TTool p_ToolS.
         sx, sy, sz = self._p_ToolS
         r = rows_TTool
-        px = -(r[0][0] * sx + r[0][1] * sy + r[0][2] * sz)
-        py = -(r[1][0] * sx + r[1][1] * sy + r[1][2] * sz)
-        pz = -(r[2][0] * sx + r[2][1] * sy + r[2][2] * sz)
+        px = -(r[0] * sx + r[1] * sy + r[2] * sz)
+        py = -(r[4] * sx + r[5] * sy + r[6] * sz)
+        pz = -(r[8] * sx + r[9] * sy + r[10] * sz)
         return [Fx, Fy, Fz, Tx - (py * Fz - pz * Fy), Ty - (pz * Fx - px * Fz), Tz - (px * Fy - py * Fx)]
+
+    def _times_R_ToolS(self, rows: Sequence[float]) -> list[float]:
+        """A pose's 12 rows times ``X_ToolS`` (S's axes when they are not the tool's)."""
+        X = np.array([rows[0:4], rows[4:8], rows[8:12], [0.0, 0.0, 0.0, 1.0]]) @ self._X_ToolS
+        out: list[float] = X[:3].ravel().tolist()
+        return out
 
     def read(self) -> SensorReading:
         """Read pose and wrench, compensate, transform to T and quantise.
@@ -267,14 +273,11 @@ class Sensor:
                 or a non-finite reading.
         """
         lib = self._lib
-        X_BTool = lib.read_tool_pose()
-        rows_B = X_BTool.tolist()
-        if not all(map(math.isfinite, rows_B[0] + rows_B[1] + rows_B[2] + rows_B[3])):
+        rows_B, raw = lib.read_tick()
+        if not all(map(math.isfinite, rows_B)):
             raise SensorFault("tool pose reading is not finite")
-        self._frames.update(X_BTool)
-        rows_T = self._frames.X_TTool.tolist()
-        p_list = [rows_T[0][3], rows_T[1][3], rows_T[2][3]]
-        raw = lib.read_wrench()
+        rows_T = self._frames.update_rows(rows_B)
+        p_list = [rows_T[3], rows_T[7], rows_T[11]]
         valid = raw is not None
         if raw is None:
             self._dropouts += 1
@@ -285,12 +288,10 @@ class Sensor:
                 )
             F_list = self._last_F
         else:
-            w = np.asarray(raw, dtype=float).tolist()
-            if not all(map(math.isfinite, w)):
+            if not all(map(math.isfinite, raw)):
                 raise SensorFault("wrench reading is not finite")
             self._dropouts = 0
-            bias = self._bias_S.tolist()
-            F_list = self._wrench_T([a - b for a, b in zip(w, bias)], rows_B, rows_T)
+            F_list = self._wrench_T([a - b for a, b in zip(raw, self._bias)], rows_B, rows_T)
             self._last_F = F_list
         F_T = np.array(F_list)
         qual: dict[str, str] = {}
@@ -301,4 +302,4 @@ class Sensor:
             qual[key] = quantise(F_list[i] if is_force else p_list[i], lo, hi)
         if valid:
             self._last_q = dict(qual)
-        return SensorReading(lib.time_s, np.array(p_list), F_T, valid, qual)
+        return SensorReading(lib.time_s, np.array(p_list), F_T, valid, qual, tuple(F_list))

@@ -48,9 +48,21 @@ def test_sensor_float_wrench_is_the_numpy_chain(turned: bool) -> None:
         X_BTool = make_pose(rng.uniform(-0.5, 0.5, 3), rpy_to_matrix(*rng.uniform(-3.0, 3.0, 3)))
         X_TTool = frames.tool_in_T(X_BTool)
         w = rng.normal(0.0, 5.0, 6)
-        got = sensor._wrench_T(w.tolist(), X_BTool.tolist(), X_TTool.tolist())
+        got = sensor._wrench_T(w.tolist(), X_BTool[:3].ravel().tolist(), X_TTool[:3].ravel().tolist())
         want = _numpy_wrench_T(sensor, lib, w, X_BTool, X_TTool)
         assert np.allclose(got, want, rtol=0.0, atol=1e-12)
+
+
+def test_frames_update_rows_is_the_numpy_product() -> None:
+    rng = np.random.default_rng(5)
+    frames = TaskFrames(make_pose((0.4, 0.1, 0.0), rpy_to_matrix(0.0, 0.0, 3.0)),
+                        make_pose((0.0, 0.05, 0.16), rpy_to_matrix(0.2, -0.6, 0.4)))
+    for _ in range(20):
+        X_BTool = make_pose(rng.uniform(-0.5, 0.5, 3), rpy_to_matrix(*rng.uniform(-3.0, 3.0, 3)))
+        got = frames.update_rows(X_BTool[:3].ravel().tolist())
+        assert np.allclose(np.array(got).reshape(3, 4), frames.tool_in_T(X_BTool)[:3], rtol=0.0, atol=1e-15)
+        assert np.array_equal(frames.X_BTool, X_BTool)  # the array, made when asked for
+        assert np.allclose(frames.X_TTool, frames.tool_in_T(X_BTool), rtol=0.0, atol=0.0)
 
 
 def test_simulated_pose_and_wrench_are_the_numpy_products() -> None:
@@ -72,6 +84,11 @@ def test_simulated_pose_and_wrench_are_the_numpy_products() -> None:
         tau_S = tau_W - np.cross(X_WS[:3, 3], f_W) + np.cross(p_WCom - X_WS[:3, 3], g)
         want = np.concatenate([X_WS[:3, :3].T @ (f_W + g), X_WS[:3, :3].T @ tau_S])
         assert np.allclose(lib._true_wrench(), want, rtol=0.0, atol=1e-12)
+        # The per-tick read is the two readings, as floats.
+        rows, w = lib.read_tick()
+        assert rows == lib.read_tool_pose()[:3].ravel().tolist()
+        wrench = lib.read_wrench()
+        assert wrench is not None and w == wrench.tolist()
     finally:
         cell.close()
 

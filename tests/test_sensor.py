@@ -168,3 +168,31 @@ def test_median_rows_is_numpys_median_bit_for_bit() -> None:
     for n in (1, 2, 5, 6, 40, 41):
         data = rng.normal(0.0, 0.3, (n, 6)) + rng.integers(0, 3, (n, 6))  # ties too
         assert np.array_equal(median_rows(data), np.median(data, axis=0)), n
+
+
+def test_noise_draws_are_the_stream_of_one_call_per_draw() -> None:
+    """The simulated sensor's noise draws, merged into fewer calls, are the numbers
+    of the plain sequence (6 normals, a uniform, an integer in [0, 3), two uniforms,
+    3 normals a tick) from the same generator state."""
+    from crs_py.kb import part_facts
+    from crs_sim.pybullet_robot import PyBulletRobot
+    from crs_sim.world import World
+
+    scenario = Scenario(seed=11)
+    world = World(scenario, kb=part_facts(scenario), visuals=False)
+    try:
+        ref = np.random.default_rng()
+        ref.bit_generator.state = world.rng.bit_generator.state
+        robot = PyBulletRobot(world)
+        try:
+            for _ in range(300):
+                want = (ref.standard_normal(6).tolist(), ref.random(), int(ref.integers(0, 3)),
+                        ref.random(), ref.random(), ref.standard_normal(3).tolist())
+                got = (robot._noise, robot._spike_u, robot._spike_axis, robot._spike_sign,
+                       robot._drop_u, robot._pose_eps)
+                assert got == want
+                robot._draw()
+        finally:
+            robot.close()
+    finally:
+        world.close()

@@ -26,6 +26,7 @@ import math
 import os
 import re
 import tempfile
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -34,7 +35,7 @@ import pybullet_data
 from numpy.typing import NDArray
 
 from crs_py.errors import UnreachablePoseError
-from crs_py.frames import cross3, inverse, pose_from_pq, pose_to_pq, rotation_angle, translation
+from crs_py.frames import compose_rows, cross3, inverse, pose_from_pq, pose_to_pq, rotation_angle, translation
 from crs_py.interfaces import RobotLibrary
 from crs_sim.world import ARM_JOINTS, ARM_URDF, FLANGE_LINK, World
 
@@ -227,7 +228,11 @@ class ArmKinematics:
             tolerance after :data:`DLS_MAX_STEPS` steps, or a joint reached
             its limit (the caller then runs the full solver).
         """
-        target = _pose_tuple(X_BF)
+        return self.track_pose(_pose_tuple(X_BF), q, pose_q)
+
+    def track_pose(self, target: PoseTuple, q: list[float],
+                   pose_q: PoseTuple) -> tuple[list[float], PoseTuple] | None:
+        """:meth:`track` with the target flange pose as a :data:`PoseTuple` (plain floats)."""
         e = pose_error(target, pose_q)
         if (e[0] * e[0] + e[1] * e[1] + e[2] * e[2] > TRACK_MAX_POS_M * TRACK_MAX_POS_M
                 or e[3] * e[3] + e[4] * e[4] + e[5] * e[5] > TRACK_MAX_ROT_RAD * TRACK_MAX_ROT_RAD):
@@ -363,6 +368,7 @@ class PyBulletRobot(RobotLibrary):
         # transforms, the centre of mass (homogeneous) and the shaft's weight in W.
         self._X_BW = inverse(world.X_WB)
         self._X_ToolFlange = inverse(world.X_FlangeTool)
+        self._ToolFlange: list[float] = self._X_ToolFlange[:3].ravel().tolist()
         self._X_FlangeS = world.X_FlangeTool @ self._X_ToolS
         self._p_com_h = np.append(self._p_com, 1.0)
         self._p_FCom_h = world.X_FlangeTool @ self._p_com_h
@@ -387,6 +393,8 @@ class PyBulletRobot(RobotLibrary):
         self._sensed_at = -1.0
         self._F_WF: tuple[tuple[float, ...], tuple[float, float, float]] = ((1.0, 0.0, 0.0, 0.0, 1.0, 0.0,
                                                                             0.0, 0.0, 1.0), (0.0, 0.0, 0.0))
+        # The next tick's wrench normals, drawn with this tick's pose normals (see _draw).
+        self._next_noise: list[float] | None = None
         self._draw()
 
     # ------------------------------------------------------------- properties
@@ -427,14 +435,27 @@ class PyBulletRobot(RobotLibrary):
 
     # ---------------------------------------------------------------- reading
     def _draw(self) -> None:
-        """Draw this tick's noise (always the same count of draws)."""
+        """Draw this tick's noise (always the same draws, in the same order).
+
+        A tick draws 6 normals (the wrench noise), a uniform (a spike?), an
+        integer in [0, 3) (its axis), two uniforms (its sign, a dropout?) and
+        3 normals (the pose noise). Draws of one kind in a row are made by
+        one call, which gives the same numbers as one call each: the two
+        uniforms, and this tick's 3 pose normals with the next tick's 6
+        wrench normals (``tests/test_sensor.py`` checks the stream).
+        """
         rng = self.world.rng
         # standard_normal(k) is normal(0.0, 1.0, k) (the same draws, 0 + 1 * x) without its
         # loc/scale broadcasting.
-        self._noise = rng.standard_normal(6).tolist()
-        self._spike_u, self._spike_axis, self._spike_sign = rng.random(), int(rng.integers(0, 3)), rng.random()
-        self._drop_u = rng.random()
-        self._pose_eps = rng.standard_normal(3).tolist()
+        if self._next_noise is None:
+            self._next_noise = rng.standard_normal(6).tolist()
+        self._noise = self._next_noise
+        self._spike_u = rng.random()
+        self._spike_axis = int(rng.integers(0, 3))
+        self._spike_sign, self._drop_u = rng.random(2).tolist()
+        z = rng.standard_normal(9).tolist()
+        self._pose_eps = z[:3]
+        self._next_noise = z[3:]
 
     def _sense(self) -> tuple[tuple[float, ...], tuple[float, float, float]]:
         """The flange pose ``X_WF`` (rotation rows, position in m), read from the simulated arm once per tick.
@@ -450,14 +471,22 @@ class PyBulletRobot(RobotLibrary):
             self._sensed_at = t
         return self._F_WF
 
-    def read_tool_pose(self) -> Mat:
-        """Encoder forward kinematics plus pose noise: ``X_BTool`` (``X_BW X_WF X_FlangeTool``)."""
+    def _tool_rows(self) -> list[float]:
+        """:meth:`read_tool_pose` as its top three rows, 12 plain floats row by row."""
         r, pos = self._sense()
         R_WT, p_WT = _compose(r, pos, *self._FT)
         (r0, r1, r2, r3, r4, r5, r6, r7, r8), (x, y, z) = _compose(*self._BW, R_WT, p_WT)
         s, e = self._pose_noise_m, self._pose_eps
-        return np.array([[r0, r1, r2, x + s * e[0]], [r3, r4, r5, y + s * e[1]],
-                         [r6, r7, r8, z + s * e[2]], [0.0, 0.0, 0.0, 1.0]])
+        return [r0, r1, r2, x + s * e[0], r3, r4, r5, y + s * e[1], r6, r7, r8, z + s * e[2]]
+
+    def read_tool_pose(self) -> Mat:
+        """Encoder forward kinematics plus pose noise: ``X_BTool`` (``X_BW X_WF X_FlangeTool``)."""
+        t = self._tool_rows()
+        return np.array([t[0:4], t[4:8], t[8:12], [0.0, 0.0, 0.0, 1.0]])
+
+    def read_tick(self) -> tuple[list[float], list[float] | None]:
+        """:meth:`read_tool_pose` (its top rows) and :meth:`read_wrench` as plain floats."""
+        return self._tool_rows(), self._wrench_list()
 
     def _true_wrench(self) -> list[float]:
         """:meth:`true_wrench_S` as six plain floats."""
@@ -491,6 +520,11 @@ class PyBulletRobot(RobotLibrary):
 
     def read_wrench(self) -> Mat | None:
         """The noisy raw wrist wrench, or None on a dropout tick."""
+        w = self._wrench_list()
+        return None if w is None else np.array(w)
+
+    def _wrench_list(self) -> list[float] | None:
+        """:meth:`read_wrench` as six plain floats, or None on a dropout tick."""
         if self._drop_u < self._dropout_rate:
             return None
         w = self._true_wrench()
@@ -500,7 +534,7 @@ class PyBulletRobot(RobotLibrary):
              w[3] + st * e[3], w[4] + st * e[4], w[5] + st * e[5]]
         if self._spike_u < self._spike_rate:
             w[self._spike_axis] += SPIKE_N if self._spike_sign < 0.5 else -SPIKE_N
-        return np.array(w)
+        return w
 
     # -------------------------------------------------------------- commanding
     def move_tool(self, X_BTool: Mat) -> None:
@@ -509,10 +543,16 @@ class PyBulletRobot(RobotLibrary):
         Differential IK from the last command (:meth:`ArmKinematics.track`),
         the full solver for a large move or when that does not converge.
         """
-        X_BF = X_BTool @ self._X_ToolFlange
+        self.move_tool_rows(np.asarray(X_BTool, dtype=float)[:3].ravel().tolist())
+
+    def move_tool_rows(self, rows_BTool: Sequence[float]) -> None:
+        """:meth:`move_tool` with ``X_BTool``'s top three rows as 12 plain floats."""
+        b = compose_rows(rows_BTool, self._ToolFlange)  # X_BF
+        target = ((b[3], b[7], b[11]), (b[0], b[1], b[2], b[4], b[5], b[6], b[8], b[9], b[10]))
         kin = self._kin
-        found = kin.track(X_BF, self._q_cmd, self._pose_cmd) if self.differential_ik else None
+        found = kin.track_pose(target, self._q_cmd, self._pose_cmd) if self.differential_ik else None
         if found is None:
+            X_BF = np.array([b[0:4], b[4:8], b[8:12], [0.0, 0.0, 0.0, 1.0]])
             q = kin.solve(X_BF, self._q_cmd)
             pose = kin.pose(q)
             self.full_solves += 1
