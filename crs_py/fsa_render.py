@@ -35,11 +35,12 @@ from __future__ import annotations
 import shutil
 import subprocess
 from collections import defaultdict
-from typing import Any, Mapping, Sequence
-
-import graphviz
+from typing import TYPE_CHECKING, Any, Mapping, Sequence
 
 from crs_py.errors import CrsError, ParameterError
+
+if TYPE_CHECKING:
+    import graphviz
 
 BIG_STATES = 20
 """Above this many states, edges are collapsed (see the module docstring)."""
@@ -161,6 +162,8 @@ def _t(text: str) -> str:
     The ``graphviz`` package quotes the value and escapes its quotes; the
     text is never taken for an HTML label.
     """
+    import graphviz  # here, not at the top: 20 ms that only the diagrams need
+
     escaped: str = graphviz.nohtml(text.replace("\\", "\\\\").replace("\n", "\\n"))
     return escaped
 
@@ -207,6 +210,8 @@ def to_dot(fsa: Mapping[str, Any], collapse: bool | None = None) -> str:
     if big:
         graph_attr |= {"nodesep": "0.15", "ranksep": "0.5"}
         node_attr |= {"fontsize": "10", "width": "0.5"}
+    import graphviz
+
     g = graphviz.Digraph("fsa", graph_attr=graph_attr, node_attr=node_attr,
                          edge_attr={"fontname": "Helvetica", "fontsize": "9" if big else "10"})
 
@@ -538,6 +543,8 @@ def stage_graph_dot(graph: Mapping[str, Any]) -> str:
     title = (f"{graph.get('name', '?')} ({graph.get('variant', '?')}): "
              f"{len(skills)} skill{'s' if len(skills) != 1 else ''}, "
              f"{len(graph_stages(graph))} stages")
+    import graphviz
+
     g = graphviz.Digraph(
         "stages",
         graph_attr={"rankdir": "LR", "fontname": "Helvetica", "label": _t(title), "labelloc": "t",
