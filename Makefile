@@ -25,6 +25,9 @@ $(BIN)/crs: pyproject.toml
 	# Byte-compile the package once: with PYTHONDONTWRITEBYTECODE set, every crs
 	# process would otherwise compile it again (0.1-0.3 s of each start).
 	$(BIN)/python -m compileall -q crs_py sim/crs_sim
+	# Write SWI-Prolog's quick-load files (prolog/*.qlf) once: the first Session
+	# does it, and later loads are about 0.3 s faster (docs/architecture.md).
+	$(BIN)/python -c 'from crs_py.session import Session; Session().close()'
 	touch $(BIN)/crs
 
 demo: setup
@@ -49,4 +52,4 @@ lint: setup
 	$(BIN)/python -m mypy crs_py sim/crs_sim
 
 clean:
-	rm -rf $(VENV) build *.egg-info prolog/*.qlf examples/*.qlf
+	rm -rf $(VENV) build *.egg-info prolog/*.qlf

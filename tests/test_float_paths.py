@@ -118,3 +118,35 @@ def test_tolerance_compare_passes_last_bits_and_fails_a_far_end_or_another_reaso
     assert not trace_digest.tolerance_compare(base, far, 0.05)["passes"]
     bad = trace_digest.tolerance_compare(base, other, 0.05)
     assert not bad["passes"] and not bad["same_reason"] and not bad["same_success"]
+
+
+def test_a_replaced_reading_or_command_is_honoured_by_the_fast_paths() -> None:
+    """A subclass of the simulated robot library that replaces ``read_wrench`` or
+    ``move_tool`` sees the per-tick calls (``read_tick``, ``move_tool_rows``) go
+    through its methods."""
+    from crs_sim.pybullet_robot import PyBulletRobot
+
+    calls: list[str] = []
+
+    class Faulty(PyBulletRobot):
+        def read_wrench(self) -> np.ndarray | None:
+            calls.append("read_wrench")
+            return None  # a dropout every tick
+
+        def move_tool(self, X_BTool: np.ndarray) -> None:
+            calls.append("move_tool")
+            super().move_tool(X_BTool)
+
+    cell = Cell(Scenario(seed=2))
+    try:
+        lib = Faulty(cell.world)
+        try:
+            rows, w = lib.read_tick()
+            assert w is None and calls == ["read_wrench"]
+            assert rows == lib.read_tool_pose()[:3].ravel().tolist()
+            lib.move_tool_rows(rows)
+            assert calls == ["read_wrench", "move_tool"]
+        finally:
+            lib.close()
+    finally:
+        cell.close()

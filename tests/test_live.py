@@ -136,3 +136,46 @@ def test_view_marks_active_stage_adjustment_and_rate_limits(fit_tree: dict[str, 
     assert re.search(r"d1\s+force\s+\[l,s\]\s+\+0\.50\s+\+1\.000", screen)
     assert "├── ✓ approach_to(d1)*keep_to_leave(d2)" in screen
     assert "    └── keep_to_leave(d2)" in screen or "    └── ✓ keep_to_leave(d2)" in screen
+
+
+def test_observers_say_whether_they_render() -> None:
+    """The run's world gets its visual meshes only for an observer that takes pictures:
+    the live view does not, an observer that does not say is taken to, and a chain of
+    observers renders when one of them does."""
+    from crs_py.live import combine
+    from crs_py.trace import observer_renders
+
+    view = LiveView("t", None, io.StringIO(), live=False)
+
+    def plain(world: Any, tick: Any) -> None:
+        pass
+
+    assert observer_renders(None) is False
+    assert observer_renders(view) is False
+    assert observer_renders(plain) is True
+    assert observer_renders(combine([view, None])) is False
+    assert observer_renders(combine([view, LiveView("u", None, io.StringIO(), live=False)])) is False
+    assert observer_renders(combine([view, plain])) is True
+
+
+def test_run_task_builds_the_world_without_visuals_unless_an_observer_renders() -> None:
+    from crs_py.scenario import Scenario
+    from crs_py.scheduler import SchedulerConfig, run_task
+
+    seen: list[bool] = []
+
+    class Watcher:
+        def __init__(self, renders: bool) -> None:
+            self.renders = renders
+
+        def __call__(self, world: Any, tick: Any) -> None:
+            seen.append(world.visuals)
+            raise KeyboardInterrupt  # one tick is enough
+
+    with Session() as session:
+        for renders in (False, True):
+            seen.clear()
+            with pytest.raises(KeyboardInterrupt):
+                run_task(session, "peg_in_hole", Scenario(seed=1), trace=False,
+                         observer=Watcher(renders), config=SchedulerConfig())
+            assert seen == [renders]

@@ -207,3 +207,38 @@ def test_snapshot_restore_redraws_the_same_picture(tmp_path: Path) -> None:
             restore(b, snap)
     finally:
         p.disconnect(physicsClientId=b)
+
+
+def test_a_world_without_visual_meshes_refuses_pictures() -> None:
+    """``visuals=False`` skips the arm's meshes; a picture of it would miss the arm, so
+    rendering it raises instead of drawing one."""
+    from crs_py.errors import SimError
+    from crs_py.kb import part_facts
+    from crs_py.scenario import Scenario
+    from crs_sim.render import render_final
+    from crs_sim.world import World
+
+    scenario = Scenario(seed=4)
+    bare = World(scenario, kb=part_facts(scenario), visuals=False)
+    try:
+        assert bare.visuals is False
+        with pytest.raises(SimError, match="visuals=False"):
+            render_final(bare, (64, 48))
+        with pytest.raises(SimError, match="visuals=False"):
+            FrameRecorder(every=1, max_frames=4, size=(64, 48))(bare)
+        # The arm has none of its visual meshes (PyBullet may show the collision
+        # meshes instead), and the same joints.
+        files = [d[4] for d in p.getVisualShapeData(bare.arm, physicsClientId=bare.client)]
+        assert not any(b"/visual/" in f for f in files)
+        n_bare = p.getNumJoints(bare.arm, physicsClientId=bare.client)
+    finally:
+        bare.close()
+    full = World(scenario, kb=part_facts(scenario))
+    try:
+        assert full.visuals is True
+        files = [d[4] for d in p.getVisualShapeData(full.arm, physicsClientId=full.client)]
+        assert any(b"/visual/" in f for f in files)
+        assert p.getNumJoints(full.arm, physicsClientId=full.client) == n_bare
+        assert render_final(full, (64, 48)).shape == (48, 64, 3)
+    finally:
+        full.close()

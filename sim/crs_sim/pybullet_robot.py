@@ -485,7 +485,14 @@ class PyBulletRobot(RobotLibrary):
         return np.array([t[0:4], t[4:8], t[8:12], [0.0, 0.0, 0.0, 1.0]])
 
     def read_tick(self) -> tuple[list[float], list[float] | None]:
-        """:meth:`read_tool_pose` (its top rows) and :meth:`read_wrench` as plain floats."""
+        """:meth:`read_tool_pose` (its top rows) and :meth:`read_wrench` as plain floats.
+
+        A subclass or a test that replaces either of the two is honoured:
+        the tick then reads through them (the interface's default).
+        """
+        cls = type(self)
+        if cls.read_tool_pose is not _OWN["read_tool_pose"] or cls.read_wrench is not _OWN["read_wrench"]:
+            return super().read_tick()
         return self._tool_rows(), self._wrench_list()
 
     def _true_wrench(self) -> list[float]:
@@ -543,10 +550,21 @@ class PyBulletRobot(RobotLibrary):
         Differential IK from the last command (:meth:`ArmKinematics.track`),
         the full solver for a large move or when that does not converge.
         """
-        self.move_tool_rows(np.asarray(X_BTool, dtype=float)[:3].ravel().tolist())
+        self._move_rows(np.asarray(X_BTool, dtype=float)[:3].ravel().tolist())
 
     def move_tool_rows(self, rows_BTool: Sequence[float]) -> None:
-        """:meth:`move_tool` with ``X_BTool``'s top three rows as 12 plain floats."""
+        """:meth:`move_tool` with ``X_BTool``'s top three rows as 12 plain floats.
+
+        A replaced :meth:`move_tool` (a subclass's, a test's) is honoured:
+        the command then goes through it.
+        """
+        if type(self).move_tool is not _OWN["move_tool"]:
+            super().move_tool_rows(rows_BTool)
+            return
+        self._move_rows(rows_BTool)
+
+    def _move_rows(self, rows_BTool: Sequence[float]) -> None:
+        """The body of :meth:`move_tool` and :meth:`move_tool_rows`."""
         b = compose_rows(rows_BTool, self._ToolFlange)  # X_BF
         target = ((b[3], b[7], b[11]), (b[0], b[1], b[2], b[4], b[5], b[6], b[8], b[9], b[10]))
         kin = self._kin
@@ -604,3 +622,8 @@ class PyBulletRobot(RobotLibrary):
     def close(self) -> None:
         """Release the IK client."""
         self._kin.close()
+
+
+#: PyBulletRobot's own reading and commanding methods, to tell when a subclass
+#: or a test has replaced one (its per-tick fast paths then go through it).
+_OWN = {name: PyBulletRobot.__dict__[name] for name in ("read_tool_pose", "read_wrench", "move_tool")}
