@@ -183,7 +183,12 @@ class Session:
         load_time_limit_s: Seconds a user file may take to load (0: none).
         query_time_limit_s: Seconds :meth:`reduce`, :meth:`fsa` and
             :meth:`kb` may take before they stop with an
-            :class:`~crs_py.errors.InputError` (0: none).
+            :class:`~crs_py.errors.InputError` (0: none). The limit
+            guards user code: until the Session has consulted a file or
+            run a goal of :meth:`once`, those queries answer from the
+            built-in library alone and run without it (which spares
+            loading SWI-Prolog's ``library(time)``, 0.06-0.09 s); Ctrl-C
+            still stops them.
 
     Raises:
         CrsError: Another Session is open in this process.
@@ -211,10 +216,14 @@ class Session:
         self._load_limit = _check_limit("load_time_limit_s", load_time_limit_s)
         self._query_limit = _check_limit("query_time_limit_s", query_time_limit_s)
         self._safe_ready = False
+        # Whether user code may be in the engine (a consulted file, a goal of
+        # once()): the query time limit applies from then on (see above).
+        self._user_code = False
         self._engine = PrologEngine("Session")
         try:
             if library is not False:
                 path = library_dir() / LIBRARY_FILE if library is True else Path(library)
+                self._user_code = library is not True  # a library of one's own is user code
                 self._engine.consult(path, track=False, reload=False, packaged=library is True)
                 self._engine.once(
                     f"( current_predicate({api_module}:kb_reset/0)"
@@ -273,6 +282,7 @@ class Session:
                 the time limit or called halt; nothing of it stays loaded.
         """
         trust = self._trusted if trusted is None else bool(trusted)
+        self._user_code = True
         if not trust:
             self._ensure_safe_loader()
         self._engine.consult(
@@ -341,6 +351,7 @@ class Session:
                 process keeps running.
             PrologError: The goal raised a Prolog error.
         """
+        self._user_code = True
         return self._engine.once(goal)
 
     def register_foreign(
@@ -588,7 +599,7 @@ class Session:
     ) -> dict[str, Any]:
         try:
             result = self._engine.call_limited(
-                self._api_module, pred, args, 1, self._query_limit
+                self._api_module, pred, args, 1, self._query_limit if self._user_code else 0.0
             )
         except PrologError as exc:
             raise self.input_error(exc, key, what) from exc

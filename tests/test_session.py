@@ -148,6 +148,30 @@ def test_quick_load_files_are_written_and_never_used_stale(tmp_path: Path) -> No
     assert qlf.stat().st_mtime >= source.stat().st_mtime  # and the .qlf was written again
 
 
+_LIMIT_CHILD = """
+import sys
+from crs_py.session import Session
+with Session() as s:
+    s.reduce("peg_in_hole")
+    print(s.call("user", "current_module", ["time"]) is not None)
+    s.consult(sys.argv[1])
+    s.reduce("peg_in_hole")
+    print(s.call("user", "current_module", ["time"]) is not None)
+"""
+
+
+def test_the_query_time_limit_starts_with_user_code(tmp_path: Path) -> None:
+    """The built-in library alone answers without the time limit (and without loading
+    SWI-Prolog's library(time)); after a consulted file, the limit applies."""
+    mine = tmp_path / "mine.pl"
+    mine.write_text("my_touch(D) :=> approach_to(D) >> touch_to(D).\n")
+    env = {k: v for k, v in os.environ.items() if k != "CRS_PROLOG_DIR"}
+    out = subprocess.run([sys.executable, "-c", _LIMIT_CHILD, str(mine)], capture_output=True,
+                         text=True, env=env, timeout=120, cwd=tmp_path)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["False", "True"]
+
+
 def test_fsa_json_is_decoded(session: Session) -> None:
     got = session.fsa("approach_to", "legacy")
     assert got == {"name": "approach_to", "variant": "legacy", "states": 10}
