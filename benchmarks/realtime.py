@@ -12,7 +12,10 @@ machine hits every tree alike; compare ratios within one run of this script.
 
 ``--phases`` also runs the task once inside this process, timing its phases
 (imports, the Session with the Prolog load, the reduction and the knowledge
-base, the cell, the control loop) for the code of this checkout.
+base, the cell, the control loop) for the code of this checkout, and the
+bare physics inside the loop (every ``stepSimulation`` call): its share of
+the loop, and the real-time factor the physics alone would allow, which
+shows how fast the machine is at the time.
 
 Usage::
 
@@ -83,14 +86,32 @@ def _phases(sets: list[str]) -> dict[str, float]:
     t3 = time.perf_counter()
     cell = Cell(scenario, kb=kb, visuals=False)
     t4 = time.perf_counter()
+    # The bare physics inside the loop: every stepSimulation call, timed.
+    import pybullet
+
+    step = pybullet.stepSimulation
+    physics = [0.0]
+
+    def timed_step(*args: Any, **kwargs: Any) -> Any:
+        ts = time.perf_counter()
+        try:
+            return step(*args, **kwargs)
+        finally:
+            physics[0] += time.perf_counter() - ts
+
+    pybullet.stepSimulation = timed_step
     try:
         result = Scheduler(session, cell, trace=False).run("peg_in_hole", checked=True)
     finally:
         t5 = time.perf_counter()
+        pybullet.stepSimulation = step
         cell.close()
         session.close()
+    sim = float(result.sim_time_s)
     return {"imports_s": t1 - t0, "session_s": t2 - t1, "reduce_and_kb_s": t3 - t2,
-            "cell_s": t4 - t3, "loop_s": t5 - t4, "sim_time_s": float(result.sim_time_s)}
+            "cell_s": t4 - t3, "loop_s": t5 - t4, "physics_s": physics[0],
+            "physics_share_of_loop": physics[0] / (t5 - t4),
+            "physics_realtime_factor": sim / physics[0], "sim_time_s": sim}
 
 
 def main(argv: list[str] | None = None) -> int:
