@@ -184,11 +184,11 @@ class Session:
         query_time_limit_s: Seconds :meth:`reduce`, :meth:`fsa` and
             :meth:`kb` may take before they stop with an
             :class:`~crs_py.errors.InputError` (0: none). The limit
-            guards user code: until the Session has consulted a file or
-            run a goal of :meth:`once`, those queries answer from the
-            built-in library alone and run without it (which spares
-            loading SWI-Prolog's ``library(time)``, 0.06-0.09 s); Ctrl-C
-            still stops them.
+            guards user code: until the Session has consulted a file,
+            run a goal of :meth:`once` or a :meth:`toplevel`, those
+            queries answer from the built-in library alone and run
+            without it (which spares loading SWI-Prolog's
+            ``library(time)``, 0.06-0.09 s); Ctrl-C still stops them.
 
     Raises:
         CrsError: Another Session is open in this process.
@@ -321,6 +321,7 @@ class Session:
         See :meth:`crs_py.prolog_engine.PrologEngine.toplevel`; the REPL
         (:mod:`crs_py.repl`) uses it.
         """
+        self._user_code = True  # goals typed at the toplevel are user code (the query time limit)
         self._engine.toplevel(line_editing)
 
     @property
