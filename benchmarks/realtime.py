@@ -77,7 +77,7 @@ def _phases(sets: list[str]) -> dict[str, float]:
     from crs_py.session import Session
 
     t1 = time.perf_counter()
-    scenario = Scenario.from_overrides(dict(kv.split("=", 1) for kv in sets)) if sets else Scenario()
+    scenario = Scenario.from_overrides(sets)
     session = Session()
     t2 = time.perf_counter()
     session.reduce("peg_in_hole")

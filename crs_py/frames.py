@@ -148,6 +148,18 @@ def shift_wrench(F: Vec, p_PQ: Vec) -> NDArray[np.float64]:
     return np.concatenate([f, tau])
 
 
+def rows_of_pose(X: Mat) -> list[float]:
+    """The top three rows of a 4x4 pose as 12 plain floats, row by row (rotation, then position in m)."""
+    rows: list[float] = np.asarray(X, dtype=float)[:3].ravel().tolist()
+    return rows
+
+
+def pose_of_rows(rows: Sequence[float]) -> Mat:
+    """The 4x4 pose whose top three rows are ``rows`` (12 floats, :func:`rows_of_pose`)."""
+    r = list(rows)
+    return np.array([r[0:4], r[4:8], r[8:12], [0.0, 0.0, 0.0, 1.0]])
+
+
 def compose_rows(a: Sequence[float], b: Sequence[float]) -> list[float]:
     """``X_A X_B`` of two rigid poses given as their top three rows (12 plain floats each,
     row by row: rotation then position in m), as the same 12 floats."""
@@ -198,7 +210,7 @@ class TaskFrames:
         self._X_BT = _read_only(inverse(self._X_WB) @ self._X_WT)
         self._X_TB = _read_only(inverse(self._X_BT))
         # X_TB as 12 plain floats, for update_rows.
-        self._TB: list[float] = self._X_TB[:3].ravel().tolist()
+        self._TB = rows_of_pose(self._X_TB)
         self._X_BTool: Mat = np.eye(4) if X_BTool is None else np.array(X_BTool, dtype=float)
         # The last reading as 12 floats (update_rows), made an array only when asked for.
         self._rows_BTool: Sequence[float] | None = None
@@ -208,7 +220,7 @@ class TaskFrames:
         """The last known tool pose in the base frame."""
         rows = self._rows_BTool
         if rows is not None:
-            self._X_BTool = np.array([rows[0:4], rows[4:8], rows[8:12], [0.0, 0.0, 0.0, 1.0]])
+            self._X_BTool = pose_of_rows(rows)
             self._rows_BTool = None
         return self._X_BTool
 

@@ -194,9 +194,10 @@ class RobotLibrary(ABC):
         """
         import numpy as np
 
-        X = self.read_tool_pose()
+        from crs_py.frames import rows_of_pose
+
+        rows = rows_of_pose(self.read_tool_pose())
         w = self.read_wrench()
-        rows: list[float] = np.asarray(X, dtype=float)[:3].ravel().tolist()
         return rows, None if w is None else np.asarray(w, dtype=float).tolist()
 
     @abstractmethod
@@ -217,10 +218,9 @@ class RobotLibrary(ABC):
         Raises:
             UnreachablePoseError: As :meth:`move_tool`.
         """
-        import numpy as np
+        from crs_py.frames import pose_of_rows
 
-        r = list(rows_BTool)
-        self.move_tool(np.array([r[0:4], r[4:8], r[8:12], [0.0, 0.0, 0.0, 1.0]]))
+        self.move_tool(pose_of_rows(rows_BTool))
 
     @abstractmethod
     def advance(self) -> None:

@@ -69,7 +69,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SafetyStop
-from crs_py.frames import AXIS, TaskFrames, make_pose
+from crs_py.frames import AXIS, TaskFrames
 from crs_py.interfaces import AxisCommand, RobotLibrary, SensorReading
 from crs_py.safety import V3, ForceGuard, GuardConfig
 from crs_py.scenario import STOP_FRACTION
@@ -159,9 +159,8 @@ class Robot:
         # The commanded tool pose in B is X_BT X_TTool with the orientation fixed:
         # its rotation R_BT R_TTool once, its position R_BT p + p_BT per tick in floats.
         X_BT = frames.X_BT
-        self._X_BTool0 = make_pose((0.0, 0.0, 0.0), X_BT[:3, :3] @ self._R_TTool)
-        #: Its rotation as 9 plain floats, row by row (the tool's commanded orientation in B).
-        self._R_BTool0: list[float] = self._X_BTool0[:3, :3].ravel().tolist()
+        #: That rotation as 9 plain floats, row by row (the tool's commanded orientation in B).
+        self._R_BTool0: list[float] = (X_BT[:3, :3] @ self._R_TTool).ravel().tolist()
         self._R_BT_rows = tuple(tuple(float(v) for v in row) for row in X_BT[:3, :3].tolist())
         self._p_BT = (float(X_BT[0, 3]), float(X_BT[1, 3]), float(X_BT[2, 3]))
         self.contact_speed = float(contact_speed_m_s)

@@ -33,7 +33,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from crs_py.errors import ParameterError, SensorFault
-from crs_py.frames import AXIS, TaskFrames, cross3, inverse
+from crs_py.frames import AXIS, TaskFrames, cross3, inverse, pose_of_rows, rows_of_pose
 from crs_py.interfaces import RobotLibrary, SensorReading
 
 #: The quantities a direction carries.
@@ -134,8 +134,8 @@ class Sensor:
         self._slots: tuple[tuple[str, int, bool, float, float], ...] = ()
         #: The last valid wrench in T (plain floats), repeated on a dropout.
         self._last_F: list[float] = [0.0] * 6
-        self._bias_S: NDArray[np.float64] = np.zeros(6)
-        self._bias: list[float] = [0.0] * 6  # the same, plain floats
+        #: The tare's bias (tare_result.bias_S) as plain floats, removed from every reading.
+        self._bias: list[float] = [0.0] * 6
         #: The last tare, or None before any.
         self.tare_result: Tare | None = None
         self._last_q: dict[str, str] = {}
@@ -204,7 +204,6 @@ class Sensor:
         bias = median_rows(data)
         mad = median_rows(np.abs(data[:, :3] - bias[:3]))
         result = Tare(bias, float(np.max(mad) * _MAD_TO_SIGMA), len(rows))
-        self._bias_S = bias
         self._bias = bias.tolist()
         self.tare_result = result
         return result
@@ -228,39 +227,36 @@ class Sensor:
             b: ``X_BTool``'s top three rows, 12 floats row by row.
             t: ``X_TTool``'s, the same way.
         """
-        rows_TTool = t
         # R_BS and R_TS: the rotations of S (the tool's, times the fixed R_ToolS).
-        if not self._S_aligned:
-            b = self._times_R_ToolS(b)
-            t = self._times_R_ToolS(t)
+        if self._S_aligned:
+            bs, ts = b, t
+        else:
+            bs, ts = self._times_R_ToolS(b), self._times_R_ToolS(t)
         gx, gy, gz = self._mg_B
         # The weight in S: R_SB (m g_B), and its moment about S.
-        fx = b[0] * gx + b[4] * gy + b[8] * gz
-        fy = b[1] * gx + b[5] * gy + b[9] * gz
-        fz = b[2] * gx + b[6] * gy + b[10] * gz
+        fx = bs[0] * gx + bs[4] * gy + bs[8] * gz
+        fy = bs[1] * gx + bs[5] * gy + bs[9] * gz
+        fz = bs[2] * gx + bs[6] * gy + bs[10] * gz
         cx, cy, cz = self._p_SCom
         fx, fy, fz, ux, uy, uz = (w_S[0] - fx, w_S[1] - fy, w_S[2] - fz, w_S[3] - (cy * fz - cz * fy),
                                   w_S[4] - (cz * fx - cx * fz), w_S[5] - (cx * fy - cy * fx))
         # Into T's axes.
-        Fx = t[0] * fx + t[1] * fy + t[2] * fz
-        Fy = t[4] * fx + t[5] * fy + t[6] * fz
-        Fz = t[8] * fx + t[9] * fy + t[10] * fz
-        Tx = t[0] * ux + t[1] * uy + t[2] * uz
-        Ty = t[4] * ux + t[5] * uy + t[6] * uz
-        Tz = t[8] * ux + t[9] * uy + t[10] * uz
+        Fx = ts[0] * fx + ts[1] * fy + ts[2] * fz
+        Fy = ts[4] * fx + ts[5] * fy + ts[6] * fz
+        Fz = ts[8] * fx + ts[9] * fy + ts[10] * fz
+        Tx = ts[0] * ux + ts[1] * uy + ts[2] * uz
+        Ty = ts[4] * ux + ts[5] * uy + ts[6] * uz
+        Tz = ts[8] * ux + ts[9] * uy + ts[10] * uz
         # About the tool origin: tau_Tool = tau_S - p_STool x f, p_STool = -R_TTool p_ToolS.
         sx, sy, sz = self._p_ToolS
-        r = rows_TTool
-        px = -(r[0] * sx + r[1] * sy + r[2] * sz)
-        py = -(r[4] * sx + r[5] * sy + r[6] * sz)
-        pz = -(r[8] * sx + r[9] * sy + r[10] * sz)
+        px = -(t[0] * sx + t[1] * sy + t[2] * sz)
+        py = -(t[4] * sx + t[5] * sy + t[6] * sz)
+        pz = -(t[8] * sx + t[9] * sy + t[10] * sz)
         return [Fx, Fy, Fz, Tx - (py * Fz - pz * Fy), Ty - (pz * Fx - px * Fz), Tz - (px * Fy - py * Fx)]
 
     def _times_R_ToolS(self, rows: Sequence[float]) -> list[float]:
         """A pose's 12 rows times ``X_ToolS`` (S's axes when they are not the tool's)."""
-        X = np.array([rows[0:4], rows[4:8], rows[8:12], [0.0, 0.0, 0.0, 1.0]]) @ self._X_ToolS
-        out: list[float] = X[:3].ravel().tolist()
-        return out
+        return rows_of_pose(pose_of_rows(rows) @ self._X_ToolS)
 
     def read(self) -> SensorReading:
         """Read pose and wrench, compensate, transform to T and quantise.

@@ -35,7 +35,16 @@ import pybullet_data
 from numpy.typing import NDArray
 
 from crs_py.errors import UnreachablePoseError
-from crs_py.frames import compose_rows, cross3, inverse, pose_from_pq, pose_to_pq, rotation_angle, translation
+from crs_py.frames import (
+    compose_rows,
+    inverse,
+    pose_from_pq,
+    pose_of_rows,
+    pose_to_pq,
+    rotation_angle,
+    rows_of_pose,
+    translation,
+)
 from crs_py.interfaces import RobotLibrary
 from crs_sim.world import ARM_JOINTS, ARM_URDF, FLANGE_LINK, World
 
@@ -368,7 +377,7 @@ class PyBulletRobot(RobotLibrary):
         # transforms, the centre of mass (homogeneous) and the shaft's weight in W.
         self._X_BW = inverse(world.X_WB)
         self._X_ToolFlange = inverse(world.X_FlangeTool)
-        self._ToolFlange: list[float] = self._X_ToolFlange[:3].ravel().tolist()
+        self._ToolFlange = rows_of_pose(self._X_ToolFlange)
         self._X_FlangeS = world.X_FlangeTool @ self._X_ToolS
         self._p_com_h = np.append(self._p_com, 1.0)
         self._p_FCom_h = world.X_FlangeTool @ self._p_com_h
@@ -481,8 +490,7 @@ class PyBulletRobot(RobotLibrary):
 
     def read_tool_pose(self) -> Mat:
         """Encoder forward kinematics plus pose noise: ``X_BTool`` (``X_BW X_WF X_FlangeTool``)."""
-        t = self._tool_rows()
-        return np.array([t[0:4], t[4:8], t[8:12], [0.0, 0.0, 0.0, 1.0]])
+        return pose_of_rows(self._tool_rows())
 
     def read_tick(self) -> tuple[list[float], list[float] | None]:
         """:meth:`read_tool_pose` (its top rows) and :meth:`read_wrench` as plain floats.
@@ -550,7 +558,7 @@ class PyBulletRobot(RobotLibrary):
         Differential IK from the last command (:meth:`ArmKinematics.track`),
         the full solver for a large move or when that does not converge.
         """
-        self._move_rows(np.asarray(X_BTool, dtype=float)[:3].ravel().tolist())
+        self._move_rows(rows_of_pose(X_BTool))
 
     def move_tool_rows(self, rows_BTool: Sequence[float]) -> None:
         """:meth:`move_tool` with ``X_BTool``'s top three rows as 12 plain floats.
@@ -570,8 +578,7 @@ class PyBulletRobot(RobotLibrary):
         kin = self._kin
         found = kin.track_pose(target, self._q_cmd, self._pose_cmd) if self.differential_ik else None
         if found is None:
-            X_BF = np.array([b[0:4], b[4:8], b[8:12], [0.0, 0.0, 0.0, 1.0]])
-            q = kin.solve(X_BF, self._q_cmd)
+            q = kin.solve(pose_of_rows(b), self._q_cmd)
             pose = kin.pose(q)
             self.full_solves += 1
         else:
